@@ -4,9 +4,10 @@ Section VI names the friction model (Makkar et al. 2007) but never gives its val
 does publish is the saturated RISE run's steady-state RMS torque: 14.3363 and 1.1883 N m.
 This script fixes the friction's *shape* from the published identification of the same
 lab's two-link direct-drive testbed (viscous f_d = (5.3, 1.1) N m s/rad, static
-f_s = (8.45, 2.35) N m; a Stribeck bump of 0.2 f_s with rates 20 and 5 s/rad; Coulomb
-sharpness 20 s/rad) and finds one scale per joint so that the closed loop reproduces the
-published RMS torques:
+f_s = (8.45, 2.35) N m; a Stribeck bump of 0.2 f_s with rates 5 and 1.25 s/rad; Coulomb
+sharpness 5 s/rad, rates under which the friction's rate of change stays within what the
+paper's condition (24) covers, README "Friction") and finds one scale per joint so that the
+closed loop reproduces the published RMS torques:
 
 1. a first guess from inverse dynamics along q_d over the steady state
    (tau = M(q_d) q_d'' + C(q_d, q_d') q_d' + s F(q_d'), solved for s per joint);
@@ -38,10 +39,10 @@ TESTBED_STATIC = np.array([8.45, 2.35])
 def testbed_shape() -> FrictionParams:
     return FrictionParams(
         stribeck_nm=list(0.2 * TESTBED_STATIC),
-        stribeck_fast_s_per_rad=[20.0, 20.0],
-        stribeck_slow_s_per_rad=[5.0, 5.0],
+        stribeck_fast_s_per_rad=[5.0, 5.0],
+        stribeck_slow_s_per_rad=[1.25, 1.25],
         coulomb_nm=list(TESTBED_STATIC),
-        coulomb_sharpness_s_per_rad=[20.0, 20.0],
+        coulomb_sharpness_s_per_rad=[5.0, 5.0],
         viscous_nm_s_per_rad=list(TESTBED_VISCOUS),
     )
 

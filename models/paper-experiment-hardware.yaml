@@ -17,13 +17,14 @@ trajectory:
 torque_limits_nm: [60.0, 15.0]
 # The shape of the lab's published testbed friction, scaled per joint (0.8729, 0.2705) by
 # examples/calibrate_friction.py so that this run's steady-state RMS torques match the
-# paper's 14.34 and 1.19 N m (see README, "Friction"). The controller does not know it.
+# paper's 14.34 and 1.19 N m (see README, "Friction"), with the default scenario's rates,
+# under which condition (24) holds. The controller does not know it.
 friction:
   stribeck_nm: [1.475, 0.1271]
-  stribeck_fast_s_per_rad: [20.0, 20.0]
-  stribeck_slow_s_per_rad: [5.0, 5.0]
+  stribeck_fast_s_per_rad: [5.0, 5.0]
+  stribeck_slow_s_per_rad: [1.25, 1.25]
   coulomb_nm: [7.376, 0.6357]
-  coulomb_sharpness_s_per_rad: [20.0, 20.0]
+  coulomb_sharpness_s_per_rad: [5.0, 5.0]
   viscous_nm_s_per_rad: [4.626, 0.2976]
 saturated_rise:
   gains:

@@ -1,6 +1,14 @@
 # The experiment of section VI: a two-link direct-drive arm starting a full turn away from
 # q_d(0), tracking q_d1 = q_d2 = (45 + 60 sin 2t)(1 - exp(-0.01 t^3)) deg under
 # |tau_1| <= 60, |tau_2| <= 15 N m, with the paper's gains.
+#
+# The friction's levels are the lab's published testbed shape scaled to reproduce the paper's
+# RMS torques (README, "Friction"); its rates were never published. They are chosen so that the
+# paper's own hypotheses hold: section VI states that its friction satisfies Assumption 1 and
+# that the gains meet the sufficient condition (24). With Coulomb and Stribeck rates 5 and
+# 1.25 s/rad, the friction's rate of change near a velocity reversal is about 190 rad/s^3 on
+# joint 1 (in acceleration units), within beta gamma1 = 198; `paper-experiment-sharp-friction`
+# (20 s/rad, about 700 rad/s^3) is the same arm outside Theorem 1.
 name: paper-experiment
 model: two_link_arm.urdf
 duration_s: 30.0
@@ -18,10 +26,10 @@ torque_limits_nm: [60.0, 15.0]
 # paper's 14.34 and 1.19 N m (see README, "Friction"). The controller does not know it.
 friction:
   stribeck_nm: [1.475, 0.1271]
-  stribeck_fast_s_per_rad: [20.0, 20.0]
-  stribeck_slow_s_per_rad: [5.0, 5.0]
+  stribeck_fast_s_per_rad: [5.0, 5.0]
+  stribeck_slow_s_per_rad: [1.25, 1.25]
   coulomb_nm: [7.376, 0.6357]
-  coulomb_sharpness_s_per_rad: [20.0, 20.0]
+  coulomb_sharpness_s_per_rad: [5.0, 5.0]
   viscous_nm_s_per_rad: [4.626, 0.2976]
 saturated_rise:
   gains:

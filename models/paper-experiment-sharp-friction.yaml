@@ -1,11 +1,11 @@
-# The paper experiment with a smoother friction: Coulomb and Stribeck rates 5 s/rad (and
-# 1.25 s/rad) instead of 20 (and 5), the levels unchanged. At 20 s/rad the friction's rate of
-# change near a velocity reversal (about 700 rad/s^3 on joint 1, in acceleration units)
-# is far beyond beta gamma1 = 198 of the paper's sufficient condition (24); at 5 s/rad it is
-# about 190. Section VI states that its friction satisfies Assumption 1 and that (24) can be
-# met; this scenario is the friction under which that statement holds (roughly), the default
-# the one under which it does not. The RMS torques stay within 1% of the paper's.
-name: paper-experiment-smooth-friction
+# The experiment of section VI: a two-link direct-drive arm starting a full turn away from
+# q_d(0), tracking q_d1 = q_d2 = (45 + 60 sin 2t)(1 - exp(-0.01 t^3)) deg under
+# |tau_1| <= 60, |tau_2| <= 15 N m, with the paper's gains, and a sharper friction than the
+# default: Coulomb and Stribeck rates 20 (and 5) s/rad instead of 5 (and 1.25), levels unchanged.
+# Near a velocity reversal this friction changes at about 700 rad/s^3 on joint 1 (in
+# acceleration units), far beyond beta gamma1 = 198 of the paper's sufficient condition (24):
+# the arm outside Theorem 1. README, "What decides the ranking".
+name: paper-experiment-sharp-friction
 model: two_link_arm.urdf
 duration_s: 30.0
 steady_state_from_s: 10.0
@@ -22,10 +22,10 @@ torque_limits_nm: [60.0, 15.0]
 # paper's 14.34 and 1.19 N m (see README, "Friction"). The controller does not know it.
 friction:
   stribeck_nm: [1.475, 0.1271]
-  stribeck_fast_s_per_rad: [5.0, 5.0]
-  stribeck_slow_s_per_rad: [1.25, 1.25]
+  stribeck_fast_s_per_rad: [20.0, 20.0]
+  stribeck_slow_s_per_rad: [5.0, 5.0]
   coulomb_nm: [7.376, 0.6357]
-  coulomb_sharpness_s_per_rad: [5.0, 5.0]
+  coulomb_sharpness_s_per_rad: [20.0, 20.0]
   viscous_nm_s_per_rad: [4.626, 0.2976]
 saturated_rise:
   gains:
