@@ -68,6 +68,9 @@ def test_trajectory_derivatives_against_finite_differences(t):
     context = trajectory.CreateDefaultContext()
     context.SetTime(t)
     np.testing.assert_allclose(trajectory.get_desired_acceleration_output_port().Eval(context), d[2])
+    # desired_state is written out separately (it is the hot path): rows 0 and 1 of d.
+    np.testing.assert_allclose(trajectory.get_desired_state_output_port().Eval(context),
+                               np.concatenate([d[0], d[1]]), rtol=1e-13, atol=1e-15)
     with pytest.raises(ValueError, match="max_order"):
         trajectory.derivatives(t, 5)
 

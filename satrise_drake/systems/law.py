@@ -27,6 +27,11 @@ class TrackingLaw(LeafSystem):
     """Base of the tracking controllers: ``estimated_state``, ``desired_state`` in,
     ``control`` out, continuous or sampled (see the module docstring)."""
 
+    # Whether ``_law_control`` reads the inputs; a law whose output is a function of its
+    # state alone sets this False (and narrows ``_continuous_control_prerequisites``), so that
+    # evaluating ``control`` does not evaluate the diagram upstream of the inputs.
+    _CONTROL_READS_INPUTS = True
+
     def __init__(self, num_joints: int, x0, *, period: float = 0.0, extra_inputs=()):
         LeafSystem.__init__(self)
         period = float(period)
@@ -58,7 +63,9 @@ class TrackingLaw(LeafSystem):
     def _law_derivative(self, x: np.ndarray, inputs: dict, context: Context) -> np.ndarray:
         raise NotImplementedError
 
-    def _law_control(self, x: np.ndarray, inputs: dict) -> np.ndarray:
+    def _law_control(self, x: np.ndarray, inputs: dict | None) -> np.ndarray:
+        """The control at state ``x`` (``inputs`` is None if ``_CONTROL_READS_INPUTS`` is
+        False)."""
         raise NotImplementedError
 
     def _clamp(self, x: np.ndarray) -> np.ndarray:
@@ -118,7 +125,8 @@ class TrackingLaw(LeafSystem):
         if self.is_sampled:
             output.SetFromVector(context.get_discrete_state(self._u_index).get_value())
         else:
-            output.SetFromVector(self._law_control(self.law_state(context), self._inputs(context)))
+            inputs = self._inputs(context) if self._CONTROL_READS_INPUTS else None
+            output.SetFromVector(self._law_control(self.law_state(context), inputs))
 
     def DoCalcTimeDerivatives(self, context: Context, derivatives: ContinuousState) -> None:
         if self.is_sampled:

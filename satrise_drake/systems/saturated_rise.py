@@ -92,13 +92,17 @@ class SaturatedRiseController(TrackingLaw):
         self._state_bound = np.tanh(bounds) if self._tanh_coordinates else bounds
         x0 = self._to_state(self._initial_vector("initial_e_f", initial_e_f),
                             self._initial_vector("initial_v", initial_v))
+        self._lower_bound = -self._state_bound
         TrackingLaw.__init__(self, n, x0, period=period)
 
         self._sign_index = self.DeclareDiscreteState(np.ones(n))
         self._count_index = self.DeclareDiscreteState(np.zeros(n))
+        # The signals do not depend on the held sign: in continuous time only on x_c and the
+        # inputs, so the witnesses (which read e2 from here) share one evaluation per Context.
+        law_state_ticket = self.xd_ticket() if self.is_sampled else self.xc_ticket()
         self._signals = self.DeclareVectorOutputPort(
             "signals", 4 * n, self._CalcSignals,
-            prerequisites_of_calc={self.all_state_ticket(), self.all_input_ports_ticket()})
+            prerequisites_of_calc={law_state_ticket, self.all_input_ports_ticket()})
         self.DeclareInitializationUnrestrictedUpdateEvent(self._InitializeSignMode)
         self._witnesses = []
         if self.is_sampled:
@@ -174,7 +178,7 @@ class SaturatedRiseController(TrackingLaw):
 
     def _saturated_states(self, x: np.ndarray) -> np.ndarray:
         """``[Tanh(e_f), Tanh(v)]`` from the integrated state, clamped to the box."""
-        x = np.clip(x, -self._state_bound, self._state_bound)
+        x = np.minimum(np.maximum(x, self._lower_bound), self._state_bound)
         return x if self._tanh_coordinates else np.tanh(x)
 
     def _errors(self, inputs: dict, tanh_e_f: np.ndarray):
@@ -186,13 +190,15 @@ class SaturatedRiseController(TrackingLaw):
         return e1, e2
 
     def _current_e2(self, context: Context) -> np.ndarray:
-        s = self._saturated_states(self.law_state(context))
-        return self._errors(self._inputs(context), s[: self._n])[1]
+        """e2 in ``context``, from the (cached) ``signals`` port."""
+        return self._signals.Eval(context)[self._n: 2 * self._n]
 
     def _e2_component(self, i: int, context: Context) -> float:
         return float(self._current_e2(context)[i])
 
-    def _law_control(self, x: np.ndarray, inputs: dict) -> np.ndarray:
+    _CONTROL_READS_INPUTS = False
+
+    def _law_control(self, x: np.ndarray, inputs: dict | None) -> np.ndarray:
         """u = gamma1 Tanh(v), eq. (11)."""
         return self._gamma1 * self._saturated_states(x)[self._n:]
 

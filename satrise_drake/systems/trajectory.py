@@ -124,9 +124,20 @@ class DesiredTrajectory(LeafSystem):
         peaks = np.max(np.abs([self.derivatives(t) for t in times]), axis=0)
         return (1.0 + margin) * peaks
 
+    def state(self, t: float) -> np.ndarray:
+        """``[q_d(t), q_d'(t)]``: rows 0 and 1 of ``derivatives`` written out, since this is
+        evaluated at every distinct time the integrator visits."""
+        c, w, amplitude = self._ramp, self._omega, self._amplitude
+        phase = w * t
+        f0 = self._offset + amplitude * np.sin(phase)
+        f1 = amplitude * w * np.cos(phase)
+        h = np.exp(-c * t ** 3)
+        g0 = 1.0 - h
+        g1 = 3.0 * c * t * t * h
+        return np.concatenate([f0 * g0, f1 * g0 + f0 * g1])
+
     def _CalcState(self, context: Context, output: BasicVector) -> None:
-        d = self.derivatives(context.get_time(), 1)
-        output.SetFromVector(np.concatenate([d[0], d[1]]))
+        output.SetFromVector(self.state(context.get_time()))
 
     def _CalcAcceleration(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self.derivatives(context.get_time(), 2)[2])
