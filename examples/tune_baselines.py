@@ -23,9 +23,9 @@ candidate must stay finite and inside the torque limits. ``--speed hardware`` in
 ``w_max = 500 rad/s`` (half of 1/T at the hardware's 1 kHz), to show what an ideal
 simulation gives a baseline that is limited only by the sampling rate.
 
-It prints the best gains as a YAML block for ``models/paper-experiment.yaml``.
+It prints the best gains as a YAML block for the scenario's file.
 
-    python examples/tune_baselines.py --controller pid-antiwindup [--evaluations 60]
+    python examples/tune_baselines.py --controller pid-antiwindup [--scenario NAME] [--evaluations 60]
 """
 
 import argparse
@@ -112,12 +112,14 @@ def main(argv=None):
     parser.add_argument("--controller", required=True, choices=["pid-antiwindup", "adaptive-bounded"])
     parser.add_argument("--speed", choices=["rise", "hardware"], default="rise",
                         help="loop-speed bound: the saturated RISE law's (default) or 1 kHz's")
+    parser.add_argument("--scenario", default="paper-experiment",
+                        help="shipped scenario name or YAML file to tune on")
     parser.add_argument("--evaluations", type=int, default=60)
     parser.add_argument("--duration", type=float, default=20.0,
                         help="simulated time per candidate [s]; steady state from 10 s")
     args = parser.parse_args(argv)
 
-    scenario = load_scenario()
+    scenario = load_scenario(args.scenario)
     m = effective_inertia(scenario)
     if args.speed == "rise":
         w_max = np.array([np.abs(p).max() for p in linearized_error_poles(scenario.saturated_rise.gains)])

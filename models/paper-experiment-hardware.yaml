@@ -2,7 +2,9 @@
 # paper-experiment scenario with every controller sampled at 1 kHz (trapezoidal rule, zero-
 # order hold on the torque), encoders of 614,400 counts per revolution, velocity by backward
 # difference through a second-order Butterworth low-pass, and Gaussian position noise.
-# The filter's cut-off and the noise level were never published: 100 Hz and one count.
+# The filter's cut-off and the noise level were never published. Noise: one count. Cut-off:
+# 170 Hz, the lowest RMS error of the velocity estimate along q_d for this encoder, noise and
+# period (examples/choose_velocity_filter.py; no controller involved).
 name: paper-experiment-hardware
 model: two_link_arm.urdf
 duration_s: 30.0
@@ -45,7 +47,7 @@ reference_scenario: paper-experiment
 sensors:
   encoder_counts_per_rev: 614400
   backward_difference_velocity: true
-  velocity_filter_cutoff_hz: 100.0
+  velocity_filter_cutoff_hz: 170.0
   velocity_filter_damping: 0.7071067811865476
   position_noise_std_rad: 1.0e-5
   noise_seed: 1
@@ -65,11 +67,11 @@ pid_antiwindup:
   kd: [130.212, 6.49394]
 adaptive_bounded:
   # slopes near zero: natural frequency 45.26 and 26.84 rad/s, critically damped
-  kp: [22.6281, 1.25163]
-  kv: [8.32442, 9.24837]
-  lambda_p: [86.8243, 46.4163]
-  lambda_v: [10.4281, 0.468114]
+  kp: [22.6281, 2.82389]
+  kv: [8.32442, 7.67612]
+  lambda_p: [86.8243, 20.5731]
+  lambda_v: [10.4281, 0.563995]
   alpha: [100.0, 100.0]
-  gamma: [148.413, 14.8413, 14.8413, 742.066, 74.2066]
+  gamma: [54.5982, 5.45982, 5.45982, 272.991, 27.2991]
   theta_lower: [0.5, 0.045, 0.0, 0.0, 0.0]
   theta_upper: [1.6, 0.135, 0.02, 10.0, 1.5]

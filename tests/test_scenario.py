@@ -52,10 +52,13 @@ def test_unknown_scenario_name():
 def test_every_shipped_scenario_loads():
     names = set(shipped_scenarios())
     assert {"paper-experiment", "paper-experiment-hardware",
-            "paper-experiment-smooth-friction"} <= names
+            "paper-experiment-sharp-friction"} <= names
     assert not any("cases" in name for name in names)
     for name in names:
         assert load_scenario(name).name == name
-    smooth = load_scenario("paper-experiment-smooth-friction")
-    assert smooth.friction.coulomb_sharpness_s_per_rad == [5.0, 5.0]
-    assert smooth.friction.coulomb_nm == load_scenario().friction.coulomb_nm
+    default, sharp = load_scenario(), load_scenario("paper-experiment-sharp-friction")
+    hardware = load_scenario("paper-experiment-hardware")
+    assert default.friction.coulomb_sharpness_s_per_rad == [5.0, 5.0]
+    assert hardware.friction == default.friction  # the hardware scenario is the same arm
+    assert sharp.friction.coulomb_sharpness_s_per_rad == [20.0, 20.0]
+    assert sharp.friction.coulomb_nm == default.friction.coulomb_nm

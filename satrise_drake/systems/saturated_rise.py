@@ -216,27 +216,32 @@ class SaturatedRiseController(TrackingLaw):
 
     def _law_derivative(self, x: np.ndarray, inputs: dict, context: Context) -> np.ndarray:
         """The filter (8) and the RISE integrator (12), projected onto the state box."""
-        n = self._n
-        s = self._saturated_states(x)
-        tanh_e_f = s[:n]
+        tanh_e_f = self._saturated_states(x)[: self._n]
         e1, e2 = self._errors(inputs, tanh_e_f)
+        return self._derivative(x, e1, e2, tanh_e_f, self._sign(context, e2))
+
+    def _sign(self, context: Context, e2: np.ndarray) -> np.ndarray:
+        """sgn(e2) of eq. (12): the held mode (witness form) or evaluated (plain, sampled)."""
         if self._sign_mode == "witness" and not self.is_sampled:
-            sign = context.get_discrete_state(self._sign_index).get_value()
-        else:
-            sign = np.sign(e2)
+            return context.get_discrete_state(self._sign_index).get_value()
+        return np.sign(e2)
+
+    def _derivative(self, x, e1, e2, tanh_e_f, sign) -> np.ndarray:
+        """Eqs. (8) and (12) at state ``x`` (integrator coordinates), projected."""
         # Eq. (8) without its Cosh^2(e_f) factor: the derivative of Tanh(e_f).
-        g_f = -self._gamma1 * e2 + np.tanh(e1) - self._gamma2 * tanh_e_f
+        tanh_e1 = np.tanh(e1)
+        g_f = -self._gamma1 * e2 + tanh_e1 - self._gamma2 * tanh_e_f
         # Eq. (12) without its Cosh^2(v) factor: the derivative of Tanh(v).
         # (Cosh^-2(e1) as 1 - Tanh^2(e1): the same value, without overflow for large e1.)
         g_v = (self._alpha2 * np.tanh(e2) + self._alpha3 * e2 + self._beta * sign
-               - self._alpha1 * (1.0 - np.tanh(e1) ** 2) * e2 + self._gamma2 * e2)
+               - self._alpha1 * (1.0 - tanh_e1 ** 2) * e2 + self._gamma2 * e2)
         xdot = np.concatenate([g_f, g_v])
         if not self._tanh_coordinates:
             # The Cosh^2 factor at the clamped state: a step that overshot the box must not
             # overflow. Unbounded (the literal law) it does overflow: that is its point.
             with np.errstate(over="ignore", invalid="ignore"):
                 xdot = np.cosh(np.clip(x, -self._state_bound, self._state_bound)) ** 2 * xdot
-        return project_derivative(x, xdot, -self._state_bound, self._state_bound)
+        return project_derivative(x, xdot, self._lower_bound, self._state_bound)
 
     # ----- the sign mode ---------------------------------------------------------------
 

@@ -1,6 +1,6 @@
 """The desired trajectory of section VI with analytic derivatives (Assumption 2)."""
 
-
+import math
 from dataclasses import dataclass, field
 from math import comb
 
@@ -69,6 +69,8 @@ class DesiredTrajectory(LeafSystem):
         self._amplitude = np.radians(a["amplitude_deg"])
         self._omega = a["frequency_rad_s"]
         self._ramp = a["ramp_per_s3"]
+        self._per_joint = [tuple(map(float, row)) for row in
+                           zip(self._offset, self._amplitude, self._omega, self._ramp)]
         n = self._params.num_joints
         self._n = n
         self._state = self.DeclareVectorOutputPort(
@@ -125,16 +127,17 @@ class DesiredTrajectory(LeafSystem):
         return (1.0 + margin) * peaks
 
     def state(self, t: float) -> np.ndarray:
-        """``[q_d(t), q_d'(t)]``: rows 0 and 1 of ``derivatives`` written out, since this is
-        evaluated at every distinct time the integrator visits."""
-        c, w, amplitude = self._ramp, self._omega, self._amplitude
-        phase = w * t
-        f0 = self._offset + amplitude * np.sin(phase)
-        f1 = amplitude * w * np.cos(phase)
-        h = np.exp(-c * t ** 3)
-        g0 = 1.0 - h
-        g1 = 3.0 * c * t * t * h
-        return np.concatenate([f0 * g0, f1 * g0 + f0 * g1])
+        """``[q_d(t), q_d'(t)]``: rows 0 and 1 of ``derivatives`` written out per joint in
+        scalar arithmetic, since this is evaluated at every distinct time the integrator
+        visits (a quarter of the cost of the array form for a few joints)."""
+        q, qd = [], []
+        for offset, amplitude, omega, ramp in self._per_joint:
+            phase = omega * t
+            h = math.exp(-ramp * t * t * t)
+            f0 = offset + amplitude * math.sin(phase)
+            q.append(f0 * (1.0 - h))
+            qd.append(amplitude * omega * math.cos(phase) * (1.0 - h) + f0 * 3.0 * ramp * t * t * h)
+        return np.array(q + qd)
 
     def _CalcState(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self.state(context.get_time()))

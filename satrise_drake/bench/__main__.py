@@ -1,0 +1,201 @@
+"""``python -m satrise_drake.bench``: the speed benchmark (see ``variants.py``).
+
+Runs the paper scenario (30 s, saturated RISE) as each variant, one after another in this
+process, and writes ``results.json`` and ``results.md`` (default directory ``benchmarks``).
+Times are reported as ratios to the peer's, measured in the same run: the machine is shared,
+so absolute times wander, ratios much less.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from satrise_drake.assembly.scenario import load_scenario
+from satrise_drake.bench.variants import (
+    measure_drake,
+    measure_peer,
+    reference_e1,
+    variant_scenario,
+)
+
+
+def machine() -> dict:
+    """What the figures were measured on."""
+    cpu = platform.processor() or "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import pydrake
+    import scipy
+
+    return {"cpu": cpu, "cores": os.cpu_count(), "system": platform.platform(),
+            "python": platform.python_version(), "numpy": np.__version__,
+            "scipy": scipy.__version__, "drake": getattr(pydrake, "__version__", "unknown")}
+
+
+def controller_cost_us(scenario, *, samples: int = 2000) -> dict:
+    """Microseconds per controller evaluation, the controller alone with fixed inputs.
+
+    Sampled: one 1 kHz sample (trapezoidal update, sign, held control) in a Simulator of the
+    controller alone. Continuous: one derivative and one control evaluation after an input
+    change (so nothing is served from the cache)."""
+    from pydrake.systems.analysis import Simulator
+
+    from satrise_drake.assembly.controllers import controller_spec
+
+    sampled = controller_spec("saturated-rise").make(variant_scenario(scenario, "sampled"))
+    context = sampled.CreateDefaultContext()
+    x = np.array([0.1, -0.2, 0.5, 0.3])
+    sampled.get_estimated_state_input_port().FixValue(context, x)
+    sampled.get_desired_state_input_port().FixValue(context, x + 0.01)
+    simulator = Simulator(sampled, context)
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(samples * sampled.period)
+    per_sample = (time.perf_counter() - start) / samples * 1e6
+
+    continuous = controller_spec("saturated-rise").make(variant_scenario(scenario, "witness"))
+    context = continuous.CreateDefaultContext()
+    port = continuous.get_estimated_state_input_port()
+    continuous.get_desired_state_input_port().FixValue(context, x + 0.01)
+    derivatives = continuous.AllocateTimeDerivatives()
+    control = continuous.get_control_output_port()
+    start = time.perf_counter()
+    for k in range(samples):
+        port.FixValue(context, x + 1e-6 * k)
+        continuous.CalcTimeDerivatives(context, derivatives)
+        control.Eval(context)
+    per_evaluation = (time.perf_counter() - start) / samples * 1e6
+    return {"sampled_us_per_sample": per_sample, "continuous_us_per_evaluation": per_evaluation,
+            "budget_us": sampled.period * 1e6}
+
+
+def markdown(results: dict) -> str:
+    m = results["machine"]
+    peer_time = results["peer_wall_time_s"]
+    lines = [
+        f"# Benchmark: the {results['scenario']} scenario "
+        f"({results['duration_s']:g} s, saturated RISE)",
+        "",
+        f"Machine: {m['cpu']}, {m['cores']} cores; {m['system']}; Python {m['python']}, "
+        f"Drake {m['drake']}, numpy {m['numpy']}, scipy {m['scipy']}. "
+        f"Measured {results['date']} in one run of `python -m satrise_drake.bench` "
+        f"({results['bench_wall_time_s']:.0f} s).",
+        "",
+        "Accuracy: the largest deviation of e1 on the 1 ms grid from a tight-tolerance run of "
+        "the same equations (continuous: witness form at accuracy 1e-6, switch resolution "
+        "1e-5 s; sampled: plant at accuracy 1e-8). Time ratio: wall time over the matched "
+        "peer's (< 1 is faster).",
+        "",
+        "| variant | settings | wall [s] | real-time factor | time / peer | steps | "
+        "derivative evaluations | switch events | max e1 deviation [deg] |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for row in results["variants"] + results["peer_ladder"]:
+        name = row["variant"] + (" (matched)" if row is results["variants"][-1] else "")
+        lines.append(
+            f"| {name} | {row['settings']} | {row['wall_time_s']:.1f} | "
+            f"{row['real_time_factor']:.2f} | {row['wall_time_s'] / peer_time:.2f} | "
+            f"{row['integrator_steps']:,} | {row['derivative_evaluations']:,} | "
+            f"{row['switch_events'][0]:,} / {row['switch_events'][1]:,} | "
+            f"{row['max_e1_deviation_deg']:.2e} |")
+    c = results["controller_cost"]
+    lines += [
+        "",
+        f"One controller evaluation: {c['sampled_us_per_sample']:.0f} us per 1 kHz sample "
+        f"({100 * c['sampled_us_per_sample'] / c['budget_us']:.1f} % of the "
+        f"{c['budget_us']:.0f} us budget); {c['continuous_us_per_evaluation']:.0f} us per "
+        "continuous derivative and control evaluation.",
+        "",
+        "Targets (issue 6): " + "; ".join(
+            f"{t['name']}: {t['measured']:.2f} against {t['target']:g} "
+            f"({'met' if t['met'] else 'not met'})" for t in results["targets"]) + ".",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m satrise_drake.bench",
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", default="paper-experiment")
+    parser.add_argument("--duration", type=float, default=None,
+                        help="simulated seconds (default: the scenario's, 30 s)")
+    parser.add_argument("--out", default="benchmarks", type=Path,
+                        help="directory of results.json, results.md and the stored references")
+    args = parser.parse_args(argv)
+    try:
+        scenario = load_scenario(args.scenario)
+        if args.duration is not None:
+            if not args.duration > 0:
+                raise ValueError(f"--duration must be positive; got {args.duration}")
+            scenario.duration_s = args.duration
+        import scipy  # noqa: F401  (the peer's solver)
+    except (ValueError, ImportError) as error:
+        print(f"satrise-drake bench: {error}", file=sys.stderr)
+        return 2
+    start = time.perf_counter()
+
+    def log(text):
+        print(text, flush=True)
+
+    references = {family: reference_e1(scenario, family, args.out, log=log)
+                  for family in ("continuous", "sampled")}
+    variants = []
+    for variant, family in (("witness", "continuous"), ("plain", "continuous"),
+                            ("sampled", "sampled")):
+        log(f"variant {variant} ...")
+        variants.append(measure_drake(scenario, variant, references[family]))
+        log(f"  {variants[-1].wall_time_s:.1f} s, deviation "
+            f"{variants[-1].max_e1_deviation_deg:.3g} deg")
+    log("variant peer, loosest tolerance first, until its deviation <= the witness variant's")
+    peer, ladder = measure_peer(scenario, references["continuous"],
+                                variants[0].max_e1_deviation_deg, log=log)
+    variants.append(peer)
+    rows = [v.to_dict() for v in variants]
+    by_name = {row["variant"]: row for row in rows}
+    targets = [
+        {"name": "witness real-time factor", "measured": by_name["witness"]["real_time_factor"],
+         "target": 10.0},
+        {"name": "witness speed-up over the matched peer",
+         "measured": peer.wall_time_s / by_name["witness"]["wall_time_s"], "target": 5.0},
+        {"name": "sampled real-time factor", "measured": by_name["sampled"]["real_time_factor"],
+         "target": 30.0},
+    ]
+    for target in targets:
+        target["met"] = bool(target["measured"] >= target["target"])
+    results = {
+        "date": time.strftime("%Y-%m-%d"),
+        "machine": machine(),
+        "scenario": scenario.name,
+        "duration_s": scenario.duration_s,
+        "variants": rows,
+        "peer_ladder": [m.to_dict() for m in ladder if m is not peer],
+        "peer_matched": peer.max_e1_deviation_deg <= variants[0].max_e1_deviation_deg,
+        "peer_wall_time_s": peer.wall_time_s,
+        "controller_cost": controller_cost_us(scenario),
+        "targets": targets,
+        "bench_wall_time_s": time.perf_counter() - start,
+    }
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
+    text = markdown(results)
+    (args.out / "results.md").write_text(text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
