@@ -55,14 +55,14 @@ def main() -> None:
     lines = [
         "# Integration settings of the witness form: accuracy against cost",
         "",
-        f"Paper scenario, {scenario.duration_s:g} s, saturated RISE; deviation = max |e1 - e1_ref| "
-        "on the 1 ms grid against the benchmark's continuous reference. Default: "
-        f"{default.integrator}, accuracy {default.accuracy:g}, switch resolution "
-        f"{default.switch_resolution_s:g} s. Wall times are of one shared machine: compare "
-        "them within this table only.",
+        (f"Paper scenario, {scenario.duration_s:g} s, saturated RISE; deviation = max |e1 - e1_ref| "
+         "on the 1 ms grid against the benchmark's continuous reference. Default: "
+         f"{default.integrator}, accuracy {default.accuracy:g}, switch resolution "
+         f"{default.switch_resolution_s:g} s. Wall times are of one shared machine: compare "
+         "them within this table only."),
         "",
-        "| integrator | accuracy | switch resolution [s] | wall [s] | steps | derivative "
-        "evaluations | switch events | max e1 deviation [deg] | RMS error [deg] |",
+        ("| integrator | accuracy | switch resolution [s] | wall [s] | steps | derivative "
+         "evaluations | switch events | max e1 deviation [deg] | RMS error [deg] |"),
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for integrator, accuracy, resolution, wall, steps, evaluations, switches, dev, err in rows:

@@ -86,21 +86,21 @@ def markdown(results: dict) -> str:
     m = results["machine"]
     peer_time = results["peer_wall_time_s"]
     lines = [
-        f"# Benchmark: the {results['scenario']} scenario "
-        f"({results['duration_s']:g} s, saturated RISE)",
+        (f"# Benchmark: the {results['scenario']} scenario "
+         f"({results['duration_s']:g} s, saturated RISE)"),
         "",
-        f"Machine: {m['cpu']}, {m['cores']} cores; {m['system']}; Python {m['python']}, "
-        f"Drake {m['drake']}, numpy {m['numpy']}, scipy {m['scipy']}. "
-        f"Measured {results['date']} in one run of `python -m satrise_drake.bench` "
-        f"({results['bench_wall_time_s']:.0f} s).",
+        (f"Machine: {m['cpu']}, {m['cores']} cores; {m['system']}; Python {m['python']}, "
+         f"Drake {m['drake']}, numpy {m['numpy']}, scipy {m['scipy']}. "
+         f"Measured {results['date']} in one run of `python -m satrise_drake.bench` "
+         f"({results['bench_wall_time_s']:.0f} s)."),
         "",
-        "Accuracy: the largest deviation of e1 on the 1 ms grid from a tight-tolerance run of "
-        "the same equations (continuous: witness form at accuracy 1e-6, switch resolution "
-        "1e-5 s; sampled: plant at accuracy 1e-8). Time ratio: wall time over the matched "
-        "peer's (< 1 is faster).",
+        ("Accuracy: the largest deviation of e1 on the 1 ms grid from a tight-tolerance run of "
+         "the same equations (continuous: witness form at accuracy 1e-6, switch resolution "
+         "1e-5 s; sampled: plant at accuracy 1e-8). Time ratio: wall time over the matched "
+         "peer's (< 1 is faster)."),
         "",
-        "| variant | settings | wall [s] | real-time factor | time / peer | steps | "
-        "derivative evaluations | switch events | max e1 deviation [deg] |",
+        ("| variant | settings | wall [s] | real-time factor | time / peer | steps | "
+         "derivative evaluations | switch events | max e1 deviation [deg] |"),
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for row in results["variants"] + results["peer_ladder"]:
@@ -114,12 +114,12 @@ def markdown(results: dict) -> str:
     c = results["controller_cost"]
     lines += [
         "",
-        f"One controller evaluation: {c['sampled_us_per_sample']:.0f} us per 1 kHz sample "
-        f"({100 * c['sampled_us_per_sample'] / c['budget_us']:.1f} % of the "
-        f"{c['budget_us']:.0f} us budget); {c['continuous_us_per_evaluation']:.0f} us per "
-        "continuous derivative and control evaluation.",
+        (f"One controller evaluation: {c['sampled_us_per_sample']:.0f} us per 1 kHz sample "
+         f"({100 * c['sampled_us_per_sample'] / c['budget_us']:.1f} % of the "
+         f"{c['budget_us']:.0f} us budget); {c['continuous_us_per_evaluation']:.0f} us per "
+         "continuous derivative and control evaluation."),
         "",
-        "Targets (issue 6): " + "; ".join(
+        "Targets: " + "; ".join(
             f"{t['name']}: {t['measured']:.2f} against {t['target']:g} "
             f"({'met' if t['met'] else 'not met'})" for t in results["targets"]) + ".",
         "",
