@@ -37,12 +37,17 @@ def machine() -> dict:
                 break
     except OSError:
         pass
-    import pydrake
+    import importlib.metadata
+
     import scipy
 
+    try:
+        drake = importlib.metadata.version("drake")
+    except importlib.metadata.PackageNotFoundError:
+        drake = "unknown"
     return {"cpu": cpu, "cores": os.cpu_count(), "system": platform.platform(),
             "python": platform.python_version(), "numpy": np.__version__,
-            "scipy": scipy.__version__, "drake": getattr(pydrake, "__version__", "unknown")}
+            "scipy": scipy.__version__, "drake": drake}
 
 
 def controller_cost_us(scenario, *, samples: int = 2000) -> dict:
