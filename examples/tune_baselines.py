@@ -33,55 +33,9 @@ import math
 
 import numpy as np
 
-from satrise_drake.assembly import load_arm, load_scenario
+from satrise_drake.assembly import load_scenario
 from satrise_drake.runs import simulate
-from satrise_drake.systems import AdaptiveGains, PidGains, linearized_error_poles
-from satrise_drake.systems.adaptive_bounded import regressor_bound
-from satrise_drake.systems.trajectory import DesiredTrajectory
-
-HARDWARE_SPEED_RAD_S = 500.0  # 0.5 / T at the hardware's 1 kHz
-
-
-def effective_inertia(scenario) -> np.ndarray:
-    """``min_q 1 / (M^-1)_ii``: the inertia joint i feels with the other joint free."""
-    plant = load_arm(scenario.model)
-    context = plant.CreateDefaultContext()
-    worst = np.full(2, np.inf)
-    for q2 in np.linspace(-np.pi, np.pi, 73):
-        plant.SetPositions(context, [0.0, q2])
-        worst = np.minimum(worst, 1.0 / np.diag(np.linalg.inv(plant.CalcMassMatrix(context))))
-    return worst
-
-
-def pid_from(x, m, w_max):
-    """x = log of (w1 / w_max, w2 / w_max, zeta), each per joint."""
-    w1, w2, zeta = w_max * np.exp(x[0:2]), w_max * np.exp(x[2:4]), np.exp(x[4:6])
-    return PidGains(kd=list(m * (w1 + 2 * zeta * w2)), kp=list(m * (2 * zeta * w1 * w2 + w2 ** 2)),
-                    ki=list(m * w1 * w2 ** 2))
-
-
-def pid_box():
-    return np.log([0.02] * 4 + [0.2] * 2), np.zeros(6)
-
-
-def adaptive_from(x, m, w_max, available):
-    """x = log of (w_n / w_max, zeta) per joint, logit of the kp share per joint, log alpha,
-    log of the adaptation-rate scale."""
-    w, zeta = w_max * np.exp(x[0:2]), np.exp(x[2:4])
-    share = 1.0 / (1.0 + np.exp(-x[4:6]))
-    kp, kv = share * available, (1.0 - share) * available
-    stiffness, damping = m * w ** 2, 2 * zeta * w * m
-    base = AdaptiveGains()
-    return AdaptiveGains(kp=list(kp), kv=list(kv), lambda_p=list(stiffness / kp),
-                         lambda_v=list(damping / kv), alpha=[math.exp(x[6])] * 2,
-                         gamma=list(np.asarray(base.gamma) * math.exp(x[7])),
-                         theta_lower=base.theta_lower, theta_upper=base.theta_upper)
-
-
-def adaptive_box():
-    lower = np.concatenate([np.log([0.02] * 2 + [0.2] * 2), [-3.0, -3.0], [np.log(0.1), np.log(1e-3)]])
-    upper = np.concatenate([np.zeros(4), [3.0, 3.0], [np.log(100.0), np.log(1e3)]])
-    return lower, upper
+from satrise_drake.studies.gain_space import gain_space
 
 
 def compass_search(f, x0, lower, upper, step, evaluations):
@@ -120,28 +74,13 @@ def main(argv=None):
     args = parser.parse_args(argv)
 
     scenario = load_scenario(args.scenario)
-    m = effective_inertia(scenario)
-    if args.speed == "rise":
-        w_max = np.array([np.abs(p).max() for p in linearized_error_poles(scenario.saturated_rise.gains)])
-    else:
-        w_max = np.full(2, HARDWARE_SPEED_RAD_S)
-    print(f"effective inertias {np.round(m, 4)} kg m^2; loop speed at most {np.round(w_max, 2)} rad/s")
-    if args.controller == "pid-antiwindup":
-        lower, upper = pid_box()
-        make = lambda x: pid_from(x, m, w_max)
-        x0 = np.log([0.5, 0.5, 0.5, 0.5, 0.7, 0.7])
-        field = "pid_antiwindup"
-    else:
-        bounds = DesiredTrajectory(scenario.trajectory).derivative_bounds(scenario.duration_s)
-        box = AdaptiveGains()
-        theta_max = np.maximum(np.abs(box.theta_lower), np.abs(box.theta_upper))
-        feedforward = regressor_bound(bounds[1], bounds[2]) @ theta_max
-        available = 0.999 * (np.asarray(scenario.torque_limits_nm) - feedforward)
-        print(f"feedforward bound {np.round(feedforward, 2)} N m; feedback amplitude {np.round(available, 2)}")
-        lower, upper = adaptive_box()
-        make = lambda x: adaptive_from(x, m, w_max, available)
-        x0 = np.concatenate([np.log([0.5, 0.5, 0.7, 0.7]), [0.0, 0.0], [np.log(5.0), 0.0]])
-        field = "adaptive_bounded"
+    space = gain_space(scenario, args.controller, args.speed)
+    print(f"effective inertias {np.round(space.inertia, 4)} kg m^2; loop speed at most "
+          f"{np.round(space.w_max, 2)} rad/s")
+    if space.available is not None:
+        print(f"feedback amplitude under the a-priori bound {np.round(space.available, 2)} N m")
+    lower, upper, x0, field = space.lower, space.upper, space.start, space.field
+    make = space.gains
 
     def objective(x):
         setattr(scenario, field, make(x))

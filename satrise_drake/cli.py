@@ -34,6 +34,36 @@ class ProgressBar:
         self._stream.flush()
 
 
+class RunCounter:
+    """A one-line bar of finished runs on a terminal's stderr; silent elsewhere."""
+
+    def __init__(self, what: str = "runs", stream=sys.stderr, width: int = 30):
+        self._what = what
+        self._stream = stream
+        self._width = width
+        self._enabled = hasattr(stream, "isatty") and stream.isatty()
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self._enabled or total == 0:
+            return
+        filled = round(done / total * self._width)
+        self._stream.write(f"\r[{'#' * filled}{'.' * (self._width - filled)}] "
+                           f"{done} / {total} {self._what}")
+        if done >= total:
+            self._stream.write("\n")
+        self._stream.flush()
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1: {text!r}")
+    return value
+
+
 def _positive_float(text: str) -> float:
     try:
         value = float(text)
@@ -64,6 +94,8 @@ def _parser() -> argparse.ArgumentParser:
                      help="controller name (default saturated-rise)")
     sim.add_argument("--duration", type=_positive_float, metavar="S",
                      help="simulated time [s] (default: the scenario's)")
+    sim.add_argument("--gains", metavar="FILE",
+                     help="a gains file (as `tune` writes) applied to the scenario")
     sim.add_argument("--sign-mode", choices=("witness", "plain"),
                      help="saturated RISE: sgn(e2) as a witness-switched mode or evaluated "
                           "inside the derivative (default: the scenario's)")
@@ -80,6 +112,8 @@ def _parser() -> argparse.ArgumentParser:
     cmp_.add_argument("--duration", type=_positive_float, metavar="S",
                       help="simulated time [s] (default: the scenario's)")
     cmp_.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    cmp_.add_argument("--gains", metavar="FILE",
+                      help="a gains file (as `tune` writes) applied to the scenario")
     cmp_.add_argument("--beside", metavar="NAME_OR_FILE",
                       help="also run this scenario and set its figures beside "
                            "(default: the scenario's reference_scenario; '' for none)")
@@ -103,15 +137,130 @@ def _parser() -> argparse.ArgumentParser:
     shot.add_argument("--at", type=float, default=1.0, metavar="S",
                       help="seconds of animation to play before the picture (default 1)")
 
+    def cluster_options(command):
+        command.add_argument("--scheduler", metavar="ADDRESS",
+                             help="an existing Dask scheduler (tcp://host:port); default: a "
+                                  "LocalCluster started and stopped by this command")
+        command.add_argument("--workers", type=_positive_int, metavar="N",
+                             help="LocalCluster worker processes (default: one per core)")
+        command.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    swp = commands.add_parser("sweep", help="a Monte Carlo or grid study on Dask")
+    swp.add_argument("--config", required=True, metavar="FILE", help="the sweep YAML file")
+    swp.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    cluster_options(swp)
+
+    tun = commands.add_parser("tune", help="a baseline's gains by Optuna, trials on Dask")
+    tun.add_argument("--controller", required=True, choices=("pid-antiwindup", "adaptive-bounded"))
+    tun.add_argument("--scenario", nargs="+", default=[DEFAULT_SCENARIO], metavar="NAME_OR_FILE",
+                     help="one or more scenarios; the objective sums over them")
+    tun.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    tun.add_argument("--trials", type=_positive_int, default=40, help="trials (default 40)")
+    tun.add_argument("--duration", type=_positive_float, default=20.0, metavar="S",
+                     help="simulated time per trial [s] (default 20; steady state from the "
+                          "scenario's steady_state_from_s)")
+    tun.add_argument("--seed", type=int, default=0, help="the sampler's seed (default 0)")
+    tun.add_argument("--speed", choices=("rise", "hardware"), default="rise",
+                     help="loop-speed bound: the saturated RISE law's (default) or 1 kHz's")
+    cluster_options(tun)
+
+    reg = commands.add_parser("region", help="the empirical region of attraction")
+    reg.add_argument("--controller", required=True, choices=sorted(CONTROLLERS))
+    reg.add_argument("--scenario", default=DEFAULT_SCENARIO, metavar="NAME_OR_FILE")
+    reg.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    reg.add_argument("--points", type=_positive_int, default=9,
+                     help="grid points per joint (default 9)")
+    reg.add_argument("--span-turns", type=_positive_float, default=2.0,
+                     help="offsets from -span to +span turns per joint (default 2)")
+    reg.add_argument("--threshold-deg", type=_positive_float, default=1.0,
+                     help="converged: every joint's steady-state RMS error below this (default 1)")
+    reg.add_argument("--duration", type=_positive_float, default=20.0, metavar="S",
+                     help="simulated time per run [s] (default 20)")
+    reg.add_argument("--steady-from", type=float, metavar="S",
+                     help="steady state from this time [s] (default: the scenario's, 10)")
+    reg.add_argument("--switch-resolution", type=_positive_float, default=1e-3, metavar="S",
+                     help="witness switch resolution for these runs [s] (default 1e-3: enough "
+                          "to classify, README 'Studies')")
+    cluster_options(reg)
+
     commands.add_parser("scenarios", help="list the shipped scenarios")
     return parser
+
+
+def _scenario_with_gains(name: str, gains_file: str | None):
+    from satrise_drake.assembly.scenario import apply_overrides, load_gains_file
+
+    scenario = load_scenario(name)
+    if gains_file:
+        scenario = apply_overrides(scenario, load_gains_file(gains_file))
+    return scenario
+
+
+def _sweep(args) -> int:
+    import time
+
+    import numpy as np
+
+    from satrise_drake.outputs.study import write_sweep
+    from satrise_drake.studies.cluster import dask_client
+    from satrise_drake.studies.sweep import check_sweep_config, load_sweep_config, run_sweep
+
+    config = load_sweep_config(args.config)
+    base = check_sweep_config(config)
+    start = time.perf_counter()
+    with dask_client(args.scheduler, args.workers) as client:
+        workers = len(client.scheduler_info()["workers"])
+        rows = run_sweep(config, client, None if args.quiet else RunCounter())
+    wall = time.perf_counter() - start
+    limits = np.asarray(base.torque_limits_nm) * base.actuator_limit_scale
+    table = write_sweep(rows, config, limits, args.out, wall, workers)
+    bad = [r for r in rows if r["status"] != "ok"]
+    print(f"{PROG}: {len(rows)} runs in {wall:.0f} s on {workers} workers "
+          f"({60 * len(rows) / wall:.1f} per minute); {len(bad)} did not finish; wrote {table} "
+          f"and {os.path.join(args.out, 'sweep.md')}", file=sys.stderr)
+    return 0
+
+
+def _tune(args) -> int:
+    from satrise_drake.outputs.study import write_tune
+    from satrise_drake.studies.cluster import dask_client
+    from satrise_drake.studies.tune import tune
+
+    scenarios = [load_scenario(name) for name in args.scenario]
+    with dask_client(args.scheduler, args.workers) as client:
+        workers = len(client.scheduler_info()["workers"])
+        result = tune(args.controller, scenarios, client, trials=args.trials, batch=workers,
+                      seed=args.seed, speed=args.speed, duration_s=args.duration,
+                      progress=None if args.quiet else RunCounter("trials"))
+    path = write_tune(result, args.out)
+    print(f"{PROG}: best of {len(result.trials)} trials: summed steady-state RMS error "
+          f"{result.best_value:.5f} deg; wrote {path}", file=sys.stderr)
+    return 0
+
+
+def _region(args) -> int:
+    from satrise_drake.outputs.study import write_region
+    from satrise_drake.studies.cluster import dask_client
+    from satrise_drake.studies.region import region
+
+    scenario = load_scenario(args.scenario)
+    with dask_client(args.scheduler, args.workers) as client:
+        rows = region(scenario, args.controller, client, span_turns=args.span_turns,
+                      points=args.points, threshold_deg=args.threshold_deg,
+                      duration_s=args.duration, steady_state_from_s=args.steady_from,
+                      switch_resolution_s=args.switch_resolution,
+                      progress=None if args.quiet else RunCounter())
+    path = write_region(rows, args.controller, scenario.name, args.threshold_deg, args.out)
+    print(f"{PROG}: {sum(r['converged'] for r in rows)} of {len(rows)} initial offsets "
+          f"converge; wrote {path}", file=sys.stderr)
+    return 0
 
 
 def _simulate(args) -> int:
     from satrise_drake.outputs.report import write_run
     from satrise_drake.runs.simulate import simulate
 
-    scenario = load_scenario(args.scenario)
+    scenario = _scenario_with_gains(args.scenario, args.gains)
     if args.sign_mode:
         scenario.saturated_rise.sign_mode = args.sign_mode
     progress = None if args.quiet else ProgressBar()
@@ -175,7 +324,7 @@ def _compare(args) -> int:
     from satrise_drake.outputs.comparison import write_comparison
     from satrise_drake.runs.compare import compare
 
-    scenario = load_scenario(args.scenario)
+    scenario = _scenario_with_gains(args.scenario, args.gains)
 
     def progress(name):
         if args.quiet:
@@ -215,6 +364,12 @@ def main(argv: list[str] | None = None) -> int:
             return _screenshot(args)
         if args.command == "robustness":
             return _robustness(args)
+        if args.command == "sweep":
+            return _sweep(args)
+        if args.command == "tune":
+            return _tune(args)
+        if args.command == "region":
+            return _region(args)
         if args.command == "scenarios":
             for name, path in shipped_scenarios().items():
                 print(f"{name}\t{path}")

@@ -8,6 +8,7 @@ from satrise_drake.systems import (
     InertiaShaping,
     JointFriction,
     TrajectoryParams,
+    friction_torque,
 )
 
 PARAMS = FrictionParams(stribeck_nm=[1.5, 0.2], stribeck_fast_s_per_rad=[20, 30],
@@ -85,3 +86,21 @@ def test_inertia_shaping_applies_the_mass_matrix():
     c2 = np.cos(q[1])
     m = np.array([[1.05 + 0.02 * c2, 0.09 + 0.01 * c2], [0.09 + 0.01 * c2, 0.09]])
     np.testing.assert_allclose(shaping.get_generalized_force_output_port().Eval(context), m @ u)
+
+
+def test_friction_coefficients_live_in_the_context():
+    friction = JointFriction(PARAMS)
+    context = friction.CreateDefaultContext()
+    state = np.array([0.0, 0.0, 0.4, -0.7])
+    friction.get_state_input_port().FixValue(context, state)
+    before = friction.get_generalized_force_output_port().Eval(context).copy()
+    heavier = PARAMS.scaled([2.0, 3.0])
+    friction.set_friction(context, heavier)
+    after = friction.get_generalized_force_output_port().Eval(context)  # not a stale cache
+    expected = -friction_torque(heavier.arrays(), state[2:])
+    np.testing.assert_allclose(after, expected, rtol=1e-12)
+    assert not np.allclose(after, before)
+    assert friction.friction(context) == heavier
+    assert friction.friction(friction.CreateDefaultContext()) == PARAMS  # defaults untouched
+    with pytest.raises(ValueError, match="must have 2 entries"):
+        friction.set_friction(context, FrictionParams(coulomb_nm=[1.0]))

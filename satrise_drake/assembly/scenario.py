@@ -1,6 +1,7 @@
 """Scenarios: dataclasses loaded from YAML with ``pydrake.common.yaml.yaml_load_typed``."""
 
 
+import copy
 import dataclasses
 import math
 import os
@@ -8,7 +9,7 @@ import typing
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.common.yaml import yaml_load, yaml_load_typed
+from pydrake.common.yaml import yaml_dump, yaml_load, yaml_load_typed
 
 from satrise_drake.assembly.arm import models_dir
 from satrise_drake.systems.adaptive_bounded import AdaptiveGains
@@ -223,6 +224,49 @@ def load_scenario(name_or_file: str = DEFAULT_SCENARIO) -> Scenario:
         if value and not os.path.isabs(value) and os.path.isfile(os.path.join(folder, value)):
             setattr(scenario, attr, os.path.join(folder, value))
     return validate_scenario(scenario)
+
+
+def apply_overrides(scenario: Scenario, overrides: dict) -> Scenario:
+    """A copy of ``scenario`` with ``overrides`` (fields of a scenario file, nested as there)
+    applied, validated.
+
+    Raises:
+        ValueError: one line naming the unknown or mistyped field or the bad value.
+    """
+    _check_fields(Scenario, overrides, prefix="")
+    try:
+        result = yaml_load_typed(schema=Scenario, data=yaml_dump(overrides),
+                                 defaults=copy.deepcopy(scenario))
+    except Exception as error:  # noqa: BLE001 (any schema failure becomes one line)
+        raise ValueError(f"invalid scenario fields: {' '.join(str(error).split())}") from None
+    return validate_scenario(result)
+
+
+GAIN_FIELDS = ("saturated_rise", "pid_antiwindup", "adaptive_bounded")
+
+
+def load_gains_file(path: str) -> dict:
+    """Reads a gains file (as ``satrise-drake tune`` writes): a mapping of some of
+    ``saturated_rise``, ``pid_antiwindup``, ``adaptive_bounded`` to their scenario blocks.
+
+    Raises:
+        ValueError: one line naming the missing file, the bad YAML or the unknown field.
+    """
+    if not os.path.isfile(path):
+        raise ValueError(f"gains file not found: {path!r}")
+    try:
+        raw = yaml_load(filename=path)
+    except Exception as error:  # noqa: BLE001
+        raise ValueError(f"gains file {path!r} is not valid YAML: "
+                         f"{' '.join(str(error).split())}") from None
+    if not isinstance(raw, dict) or not raw:
+        raise ValueError(f"gains file {path!r} must map controller gain blocks "
+                         f"({', '.join(GAIN_FIELDS)})")
+    unknown = set(raw) - set(GAIN_FIELDS)
+    if unknown:
+        raise ValueError(f"gains file {path!r}: unknown field {min(unknown)!r} "
+                         f"(known: {', '.join(GAIN_FIELDS)})")
+    return raw
 
 
 def validate_scenario(scenario: Scenario) -> Scenario:

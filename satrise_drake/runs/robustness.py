@@ -1,20 +1,14 @@
 """Robustness matrix: every controller on a list of perturbed scenarios."""
 
-import copy
 import dataclasses
 import os
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.common.yaml import yaml_dump, yaml_load, yaml_load_typed
+from pydrake.common.yaml import yaml_load
 
 from satrise_drake.assembly.arm import models_dir
-from satrise_drake.assembly.scenario import (
-    Scenario,
-    _check_fields,
-    load_scenario,
-    validate_scenario,
-)
+from satrise_drake.assembly.scenario import Scenario, apply_overrides, load_scenario
 from satrise_drake.runs.compare import PAPER_ORDER
 from satrise_drake.runs.run import Run
 from satrise_drake.runs.simulate import simulate
@@ -67,11 +61,8 @@ def load_cases(path: str | None = None) -> list[Case]:
         if extra:
             raise ValueError(f"robustness case {name!r}: unknown field {min(extra)!r}")
         try:
-            _check_fields(Scenario, overrides, prefix="")
-            scenario = yaml_load_typed(schema=Scenario, data=yaml_dump(overrides),
-                                       defaults=copy.deepcopy(base))
-            scenario = dataclasses.replace(scenario, name=f"{base.name}/{name}")
-            validate_scenario(scenario)
+            scenario = dataclasses.replace(apply_overrides(base, overrides),
+                                           name=f"{base.name}/{name}")
         except ValueError as error:
             raise ValueError(f"robustness case {name!r}: {error}") from None
         cases.append(Case(name, scenario))

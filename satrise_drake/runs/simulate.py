@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
 import time
 from collections.abc import Callable
@@ -134,6 +136,86 @@ def make_simulator(experiment: Experiment) -> Simulator:
     return simulator
 
 
+# Scenario fields a built diagram takes from its Context: runs that differ only in these
+# share a diagram (``Runner``); any other difference needs a new build.
+CONTEXT_FIELDS = ("name", "duration_s", "steady_state_from_s", "initial_position_deg",
+                  "initial_velocity_deg_s", "friction", "payload", "reference_scenario")
+
+
+def structure_key(scenario: Scenario, controller: str) -> str:
+    """What fixes the diagram of ``scenario`` with ``controller``: every field outside
+    ``CONTEXT_FIELDS``, as text (equal keys: one diagram serves both)."""
+    fields = {key: value for key, value in dataclasses.asdict(scenario).items()
+              if key not in CONTEXT_FIELDS}
+    return json.dumps({"controller": controller, "scenario": fields}, sort_keys=True, default=str)
+
+
+class Runner:
+    """One built experiment and its Simulator, reused for many runs.
+
+    Each ``run`` starts a Simulator on a Context of the diagram's defaults (time, every
+    state, every parameter) and sets what the run's scenario changes there: the initial
+    state, the friction coefficients (a parameter of ``JointFriction``) and the payload. Building a diagram costs far more than resetting a Context, and pydrake does
+    not give all of a diagram's memory back, so a sweep keeps one ``Runner`` per structure.
+    """
+
+    def __init__(self, scenario: Scenario, controller: str = "saturated-rise"):
+        self.controller = controller
+        self.key = structure_key(scenario, controller)
+        self.experiment = build_experiment(scenario, controller)
+        self._defaults = self.experiment.diagram.CreateDefaultContext()
+
+    def accepts(self, scenario: Scenario) -> bool:
+        """Whether ``scenario`` differs from this runner's only in ``CONTEXT_FIELDS``."""
+        return structure_key(scenario, self.controller) == self.key
+
+    def run(self, scenario: Scenario, *, duration_s: float | None = None,
+            progress: ProgressCallback | None = None, chunk_s: float = 0.25) -> Run:
+        """Simulates ``scenario`` (see ``simulate``) on this runner's diagram."""
+        duration = scenario.duration_s if duration_s is None else float(duration_s)
+        if not math.isfinite(duration) or duration <= 0:
+            raise ValueError(f"duration must be positive; got {duration_s}")
+        if not self.accepts(scenario):
+            raise ValueError("this Runner's diagram does not fit the scenario (it differs in "
+                             "more than initial state, friction and payload)")
+        validate_scenario(scenario)
+        experiment = dataclasses.replace(self.experiment, scenario=scenario)
+        # A new Simulator (and Context) per run: nothing of the integrator's or the loggers'
+        # history carries over, so a run's result does not depend on what ran before it.
+        simulator = configure_simulator(Simulator(experiment.diagram), scenario.simulation)
+        context = simulator.get_mutable_context()
+        context.SetTimeStateAndParametersFrom(self._defaults)
+        context.SetAccuracy(scenario.simulation.accuracy)
+        loop = experiment.loop
+        loop.friction.set_friction(loop.friction.GetMyMutableContextFromRoot(context),
+                                   scenario.friction)
+        plant_context = loop.plant.GetMyMutableContextFromRoot(context)
+        loop.plant.SetPositions(plant_context, np.radians(scenario.initial_position_deg))
+        loop.plant.SetVelocities(plant_context, np.radians(scenario.initial_velocity_deg_s))
+        payload = scenario.payload
+        attach_at = payload.attach_time_s if payload.mass_kg > 0 else math.inf
+        if attach_at == 0.0:
+            attach_payload(experiment, context)
+        pending = 0.0 < attach_at < duration
+        wall_start = time.perf_counter()
+        simulator.Initialize()
+        failure = None
+        t = 0.0
+        while t < duration - 1e-12 and failure is None:
+            t = min(t + chunk_s, duration)
+            if pending and attach_at <= t:
+                pending = False
+                failure = _advance(simulator, attach_at)
+                if failure:
+                    break
+                attach_payload(experiment, context)  # a parameter change between steps
+            failure = _advance(simulator, t) or _non_finite(experiment, context)
+            if progress is not None:
+                progress(context.get_time(), duration)
+        wall = time.perf_counter() - wall_start
+        return _collect(experiment, simulator, duration, wall, failure)
+
+
 def simulate(
     scenario: Scenario,
     controller: str = "saturated-rise",
@@ -153,34 +235,10 @@ def simulate(
         duration_s: overrides ``scenario.duration_s``.
         progress: called as ``progress(t, duration)`` after each chunk of ``chunk_s``.
     """
-    duration = scenario.duration_s if duration_s is None else float(duration_s)
-    if not math.isfinite(duration) or duration <= 0:
+    if duration_s is not None and not (math.isfinite(float(duration_s)) and duration_s > 0):
         raise ValueError(f"duration must be positive; got {duration_s}")
-    experiment = build_experiment(scenario, controller)
-    simulator = make_simulator(experiment)
-    context = simulator.get_mutable_context()
-    payload = scenario.payload
-    attach_at = payload.attach_time_s if payload.mass_kg > 0 else math.inf
-    if attach_at == 0.0:
-        attach_payload(experiment, context)
-    pending = 0.0 < attach_at < duration
-    wall_start = time.perf_counter()
-    simulator.Initialize()
-    failure = None
-    t = 0.0
-    while t < duration - 1e-12 and failure is None:
-        t = min(t + chunk_s, duration)
-        if pending and attach_at <= t:
-            pending = False
-            failure = _advance(simulator, attach_at)
-            if failure:
-                break
-            attach_payload(experiment, context)  # a parameter change between steps
-        failure = _advance(simulator, t) or _non_finite(experiment, context)
-        if progress is not None:
-            progress(context.get_time(), duration)
-    wall = time.perf_counter() - wall_start
-    return _collect(experiment, simulator, duration, wall, failure)
+    return Runner(scenario, controller).run(scenario, duration_s=duration_s, progress=progress,
+                                            chunk_s=chunk_s)
 
 
 def _advance(simulator: Simulator, t: float) -> str | None:
@@ -230,26 +288,26 @@ def _collect(experiment: Experiment, simulator: Simulator, duration: float, wall
     context = simulator.get_context()
     n = loop.plant.num_velocities()
     logs = {name: logger.FindLog(context) for name, logger in loop.loggers.items()}
-    t = logs["state"].sample_times()
-    state = logs["state"].data().T
-    desired = logs["desired_state"].data().T
+    t = logs["state"].sample_times().copy()
+    state = logs["state"].data().T.copy()
+    desired = logs["desired_state"].data().T.copy()
     arrays = {
         "q": state[:, :n], "qdot": state[:, n:],
         "q_desired": desired[:, :n], "qdot_desired": desired[:, n:],
         "e1": desired[:, :n] - state[:, :n],
-        "u": logs["control"].data().T,
-        "tau": logs["torque"].data().T,
+        "u": logs["control"].data().T.copy(),
+        "tau": logs["torque"].data().T.copy(),
     }
     for name, log in logs.items():
         if name == "signals":  # saturated RISE: [e1, e2, Tanh(e_f), Tanh(v)]
-            signals = log.data().T
+            signals = log.data().T.copy()
             arrays.update(e2=signals[:, n:2 * n], tanh_e_f=signals[:, 2 * n:3 * n],
                           tanh_v=signals[:, 3 * n:])
         elif name == "estimated_state":
-            arrays["q_measured"] = log.data().T[:, :n]
-            arrays["qdot_measured"] = log.data().T[:, n:]
+            arrays["q_measured"] = log.data().T.copy()[:, :n]
+            arrays["qdot_measured"] = log.data().T.copy()[:, n:]
         elif name not in ("state", "desired_state", "control", "torque"):
-            arrays[name] = log.data().T  # other controller outputs, by port name
+            arrays[name] = log.data().T.copy()  # other controller outputs, by port name
     all_finite = failure is None and all(np.all(np.isfinite(a)) for a in arrays.values())
     if failure is None and not all_finite:
         failure = "a recorded signal became non-finite"

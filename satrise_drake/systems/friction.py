@@ -91,22 +91,42 @@ class JointFriction(LeafSystem):
     ``-F(q')``, meant for the plant's ``applied_generalized_force`` input (a Python
     ``ForceElement`` is not possible in Drake). The controller never sees it.
 
+    The coefficients are a numeric parameter of the Context (``set_friction``), so one built
+    diagram simulates many frictions (the sweeps reuse diagrams this way).
+
     Args:
-        params: the coefficients (``FrictionParams``); their length sets n.
+        params: the default coefficients (``FrictionParams``); their length sets n.
     """
 
     def __init__(self, params: FrictionParams):
         LeafSystem.__init__(self)
         self._params = params
-        self._arrays = params.arrays()
         n = params.num_joints
         self._n = n
+        self._coefficients = self.DeclareNumericParameter(BasicVector(self._flat(params)))
         self._state = self.DeclareVectorInputPort("state", 2 * n)
-        self._force = self.DeclareVectorOutputPort("generalized_force", n, self._CalcForce)
+        self._force = self.DeclareVectorOutputPort(
+            "generalized_force", n, self._CalcForce,
+            prerequisites_of_calc={self.all_input_ports_ticket(),
+                                   self.all_parameters_ticket()})
 
     @property
     def params(self) -> FrictionParams:
+        """The default coefficients (those of a new Context)."""
         return self._params
+
+    def _flat(self, params: FrictionParams) -> np.ndarray:
+        arrays = params.arrays(self._n)
+        return np.concatenate([arrays[name] for name in FRICTION_FIELDS])
+
+    def set_friction(self, context: Context, params: FrictionParams) -> None:
+        """Sets the coefficients in ``context`` (validated; same number of joints)."""
+        context.get_mutable_numeric_parameter(self._coefficients).SetFromVector(self._flat(params))
+
+    def friction(self, context: Context) -> FrictionParams:
+        """The coefficients in ``context``."""
+        rows = context.get_numeric_parameter(self._coefficients).get_value().reshape(6, self._n)
+        return FrictionParams(**{name: list(row) for name, row in zip(FRICTION_FIELDS, rows)})
 
     def get_state_input_port(self):
         return self._state
@@ -116,4 +136,5 @@ class JointFriction(LeafSystem):
 
     def _CalcForce(self, context: Context, output: BasicVector) -> None:
         v = self._state.Eval(context)[self._n:]
-        output.SetFromVector(-friction_torque(self._arrays, v))
+        rows = context.get_numeric_parameter(self._coefficients).get_value().reshape(6, self._n)
+        output.SetFromVector(-friction_torque(dict(zip(FRICTION_FIELDS, rows)), v))

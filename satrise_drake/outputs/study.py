@@ -1,0 +1,311 @@
+"""Outputs of the studies: the run table (Parquet, or CSV without pyarrow), the sweep
+report and its figures, the region-of-attraction map."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+
+from satrise_drake.outputs.comparison import LABELS
+from satrise_drake.outputs.files import atomic_output_dir
+
+
+def table_format() -> str:
+    """``parquet`` when pyarrow is importable, else ``csv``."""
+    try:
+        import pyarrow  # noqa: F401
+    except ImportError:
+        return "csv"
+    return "parquet"
+
+
+def write_table(rows: list[dict], folder: Path, stem: str) -> Path:
+    """Writes ``rows`` (same keys each) to ``folder/stem.parquet`` or ``.csv``; the path."""
+    columns = list(rows[0]) if rows else []
+    for row in rows:
+        for key in row:
+            if key not in columns:
+                columns.append(key)
+    if table_format() == "parquet":
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        data = {c: [row.get(c) for row in rows] for c in columns}
+        path = folder / f"{stem}.parquet"
+        pq.write_table(pa.table(data), path)
+        return path
+    path = folder / f"{stem}.csv"
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=columns)
+        writer.writeheader()
+        writer.writerows(rows)
+    return path
+
+
+def read_table(path: Path) -> list[dict]:
+    """The rows of a table written by ``write_table``."""
+    path = Path(path)
+    if path.suffix == ".parquet":
+        import pyarrow.parquet as pq
+
+        return pq.read_table(path).to_pylist()
+    with path.open() as f:
+        rows = list(csv.DictReader(f))
+    return [{k: _parse(v) for k, v in row.items()} for row in rows]
+
+
+def _parse(text: str):
+    if text in ("True", "False"):
+        return text == "True"
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _label(name: str) -> str:
+    return LABELS.get(name, name)
+
+
+def sweep_markdown(rows: list[dict], config, limits, table: Path, wall_s: float,
+                   workers: int | None) -> str:
+    """The sweep report: what varied, and per controller the spread of the steady-state error
+    and the worst-case torque."""
+    controllers = list(dict.fromkeys(row["controller"] for row in rows))
+    lines = [
+        "# Sweep",
+        "",
+        (f"Base scenario `{config.base}`, {len(rows)} runs "
+         f"({len(rows) // max(len(controllers), 1)} cases x {len(controllers)} controllers), "
+         f"seed {config.seed}; table `{table.name}`. {wall_s:.0f} s wall"
+         + (f" on {workers} workers" if workers else "")
+         + f" ({60 * len(rows) / wall_s:.1f} runs per minute)."),
+        "",
+        "Varied: " + ("; ".join(_describe(p) for p in config.parameters) or "nothing") + ".",
+        "",
+        ("Steady-state RMS error summed over joints [deg] over the runs that finished (`ok`), "
+         "and the largest torque of any run against the limits:"),
+        "",
+        ("| controller | ok | non-finite | failed | median | 90th percentile | worst | "
+         "worst torque per joint [N m] | limits [N m] | all within limits |"),
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name in controllers:
+        mine = [r for r in rows if r["controller"] == name]
+        ok = [r for r in mine if r["status"] == "ok"]
+        errors = np.array([r["rms_error_sum_deg"] for r in ok], dtype=float)
+        errors = errors[np.isfinite(errors)]
+        torque_keys = sorted(k for k in mine[0] if k.startswith("max_abs_torque_nm["))
+        worst = [np.nanmax([r[k] for r in mine]) if ok else math.nan for k in torque_keys]
+        stats = ([f"{np.median(errors):.4f}", f"{np.percentile(errors, 90):.4f}",
+                  f"{errors.max():.4f}"] if errors.size else ["-"] * 3)
+        lines.append(
+            f"| {_label(name)} | {len(ok)} | {sum(r['status'] == 'non-finite' for r in mine)} | "
+            f"{sum(r['status'] == 'failed' for r in mine)} | " + " | ".join(stats) + " | "
+            + ", ".join(f"{w:.1f}" for w in worst) + " | "
+            + ", ".join(f"{v:g}" for v in limits) + " | "
+            + f"{all(r['within_limits'] for r in ok)} |")
+    failed = [r for r in rows if r["status"] != "ok"]
+    if failed:
+        lines += ["", "Runs that did not finish:", ""]
+        lines += [f"- run {r['run']} ({_label(r['controller'])}): {r['status']}: {r['message']}"
+                  for r in failed[:20]]
+        if len(failed) > 20:
+            lines.append(f"- ... and {len(failed) - 20} more (see the table)")
+    lines += ["", "![error distribution](error_distribution.png)",
+              "![worst torque](worst_torque.png)", ""]
+    return "\n".join(lines)
+
+
+def _describe(parameter) -> str:
+    for kind in ("values", "uniform", "loguniform", "normal"):
+        spec = getattr(parameter, kind)
+        if spec:
+            verb = "scaled by" if parameter.scale else "="
+            return f"`{parameter.path}` {verb} {kind} {list(spec)}"
+    return f"`{parameter.path}`"
+
+
+def sweep_figures(rows: list[dict], limits, folder: Path) -> None:
+    """``error_distribution.png`` (per controller, log scale) and ``worst_torque.png``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    controllers = list(dict.fromkeys(row["controller"] for row in rows))
+    fig, ax = plt.subplots(figsize=(7, 4))
+    data = []
+    for name in controllers:
+        e = np.array([r["rms_error_sum_deg"] for r in rows
+                      if r["controller"] == name and r["status"] == "ok"], dtype=float)
+        data.append(e[np.isfinite(e) & (e > 0)])
+    ax.boxplot([d if d.size else [np.nan] for d in data], showfliers=True)
+    ax.set_xticks(range(1, len(controllers) + 1), [_label(c) for c in controllers])
+    for i, d in enumerate(data, start=1):
+        ax.plot(np.full(d.size, i) + np.linspace(-0.15, 0.15, d.size), d, ".", alpha=0.5, ms=4)
+    ax.set_yscale("log")
+    ax.set_ylabel("steady-state RMS error, summed [deg]")
+    ax.set_title("Distribution over the sweep")
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(folder / "error_distribution.png", dpi=120)
+    plt.close(fig)
+
+    n = len(limits)
+    fig, axes = plt.subplots(1, n, figsize=(3.5 * n, 3.5), squeeze=False)
+    for j in range(n):
+        ax = axes[0, j]
+        worst = [np.nanmax([r[f"max_abs_torque_nm[{j}]"] for r in rows if r["controller"] == c]
+                           or [np.nan]) for c in controllers]
+        ax.bar(range(len(controllers)), worst, color="tab:blue")
+        ax.axhline(limits[j], color="tab:red", lw=1.5, label="limit")
+        ax.set_xticks(range(len(controllers)), [_label(c) for c in controllers], rotation=20,
+                      ha="right", fontsize=8)
+        ax.set_title(f"joint {j + 1}: worst |torque| [N m]")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(folder / "worst_torque.png", dpi=120)
+    plt.close(fig)
+
+
+def region_figure(rows: list[dict], path: Path, *, title: str, threshold_deg: float,
+                  paper_offset_deg=(360.0, -180.0)) -> None:
+    """The region map: one cell per initial offset, green converged, red not, grey failed;
+    the paper's initial condition marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    offsets = sorted({r["offset_deg[0]"] for r in rows})
+    k = len(offsets)
+    grid = np.full((k, k), 2.0)  # rows: joint 2 offset, columns: joint 1 offset
+    for r in rows:
+        if r["status"] == "ok":
+            grid[r["j"], r["i"]] = 0.0 if r["converged"] else 1.0
+    step = offsets[1] - offsets[0]
+    extent = (offsets[0] - step / 2, offsets[-1] + step / 2, offsets[0] - step / 2,
+              offsets[-1] + step / 2)
+    fig, ax = plt.subplots(figsize=(5.2, 5))
+    ax.imshow(grid, origin="lower", extent=extent, vmin=0, vmax=2,
+              cmap=ListedColormap(["#4caf50", "#e53935", "#9e9e9e"]))
+    ax.plot(*paper_offset_deg, marker="*", color="k", ms=14, mfc="gold", ls="none")
+    ax.set_xlabel("q1(0) - q_d1(0) [deg]")
+    ax.set_ylabel("q2(0) - q_d2(0) [deg]")
+    ticks = np.arange(-720, 721, 360) if offsets[-1] >= 720 else offsets
+    ax.set_xticks(ticks)
+    ax.set_yticks(ticks)
+    converged = int(sum(r["converged"] for r in rows))
+    ax.set_title(f"{title}: {converged} of {len(rows)} converge", fontsize=10)
+    ax.legend(handles=[Patch(color="#4caf50", label=f"RMS error < {threshold_deg:g} deg"),
+                       Patch(color="#e53935", label="not converged"),
+                       Patch(color="#9e9e9e", label="failed"),
+                       plt.Line2D([], [], marker="*", color="k", mfc="gold", ls="none", ms=10,
+                                  label="the paper's initial condition")],
+              loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def region_markdown(rows: list[dict], controller: str, scenario_name: str, threshold_deg: float,
+                    table: Path) -> str:
+    offsets = sorted({r["offset_deg[0]"] for r in rows})
+    by_cell = {(r["offset_deg[0]"], r["offset_deg[1]"]): r for r in rows}
+    lines = [f"# Region of attraction: {_label(controller)}, scenario `{scenario_name}`", "",
+             (f"{len(rows)} runs on a {len(offsets)} x {len(offsets)} grid of initial offsets; "
+              f"converged: {sum(r['converged'] for r in rows)} (every joint's steady-state RMS "
+              f"error below {threshold_deg:g} deg); table `{table.name}`. Rows: joint 2's "
+              "offset, columns: joint 1's; `+` converged, `-` not, `x` failed; the paper's "
+              "initial condition is (360, -180)."), "",
+             "| q2 \\ q1 [deg] | " + " | ".join(f"{o:g}" for o in offsets) + " |",
+             "|---" * (len(offsets) + 1) + "|"]
+    for o2 in reversed(offsets):
+        cells = []
+        for o1 in offsets:
+            r = by_cell[(o1, o2)]
+            cells.append("x" if r["status"] != "ok" else "+" if r["converged"] else "-")
+        lines.append(f"| {o2:g} | " + " | ".join(cells) + " |")
+    lines += ["", "![region](region.png)", ""]
+    return "\n".join(lines)
+
+
+def write_sweep(rows, config, limits, out_dir: str, wall_s: float, workers) -> Path:
+    """``runs.parquet`` (or ``.csv``), ``sweep.md`` (last) and the figures, atomically."""
+    with atomic_output_dir(out_dir, final_file="sweep.md") as staging:
+        folder = Path(staging)
+        table = write_table(rows, folder, "runs")
+        sweep_figures(rows, limits, folder)
+        (folder / "sweep.md").write_text(sweep_markdown(rows, config, limits, table, wall_s,
+                                                        workers))
+    return Path(out_dir) / table.name
+
+
+def write_tune(result, out_dir: str) -> Path:
+    """``gains.yaml`` (last), ``history.parquet`` (or ``.csv``), ``tune.md``, ``history.png``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from pydrake.common.yaml import yaml_dump
+
+    from satrise_drake.studies.tune import PENALTY, gains_document
+
+    with atomic_output_dir(out_dir, final_file="gains.yaml") as staging:
+        folder = Path(staging)
+        table = write_table(result.trials, folder, "history")
+        values = np.array([t["value"] for t in result.trials])
+        feasible = values < PENALTY
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        trials = np.arange(len(values))
+        ax.plot(trials[feasible], values[feasible], ".", label="trial")
+        best = np.minimum.accumulate(np.where(feasible, values, np.inf))
+        ax.plot(trials, best, "-", label="best so far")
+        ax.set_yscale("log")
+        ax.set_xlabel("trial")
+        ax.set_ylabel("summed steady-state RMS error [deg]")
+        ax.legend()
+        ax.grid(True, alpha=0.3)
+        fig.tight_layout()
+        fig.savefig(folder / "history.png", dpi=120)
+        plt.close(fig)
+        gains = gains_document(result)
+        block = "\n".join(f"  {k}: [{', '.join(f'{v:.6g}' for v in vs)}]"
+                          for k, vs in gains[result.field].items())
+        (folder / "tune.md").write_text("\n".join([
+            f"# Tuning {_label(result.controller)}", "",
+            (f"{len(result.trials)} trials ({int(feasible.sum())} feasible); best summed "
+             f"steady-state RMS error {result.best_value:.5f} deg; loop speed at most "
+             f"{', '.join(f'{w:.2f}' for w in result.space.w_max)} rad/s; history "
+             f"`{table.name}`."),
+            "", "```yaml", f"{result.field}:", block, "```", "",
+            "![history](history.png)", ""]))
+        (folder / "gains.yaml").write_text(
+            f"# {PROG_NOTE} best of {len(result.trials)} trials: summed steady-state RMS error "
+            f"{result.best_value:.5f} deg\n" + yaml_dump(gains))
+    return Path(out_dir) / "gains.yaml"
+
+
+PROG_NOTE = "satrise-drake tune:"
+
+
+def write_region(rows, controller, scenario_name, threshold_deg, out_dir: str) -> Path:
+    """``region.parquet`` (or ``.csv``), ``region.png``, ``region.md`` (last)."""
+    with atomic_output_dir(out_dir, final_file="region.md") as staging:
+        folder = Path(staging)
+        table = write_table(rows, folder, "region")
+        region_figure(rows, folder / "region.png", title=_label(controller),
+                      threshold_deg=threshold_deg)
+        (folder / "region.md").write_text(region_markdown(rows, controller, scenario_name,
+                                                          threshold_deg, table))
+    return Path(out_dir) / "region.md"

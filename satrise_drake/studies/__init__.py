@@ -1,0 +1,1 @@
+"""Studies at scale on Dask: sweeps, gain tuning, the region of attraction."""

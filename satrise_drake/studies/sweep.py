@@ -1,0 +1,113 @@
+"""``satrise-drake sweep``: a Monte Carlo or grid study of the tracking loop on Dask."""
+
+
+import copy
+import os
+from dataclasses import dataclass, field
+
+from pydrake.common.yaml import yaml_load, yaml_load_typed
+
+from satrise_drake.assembly.controllers import CONTROLLERS
+from satrise_drake.assembly.scenario import Scenario, load_scenario
+from satrise_drake.studies.cluster import Task, run_tasks
+from satrise_drake.studies.parameters import Parameter, cases, scenario_for
+
+
+@dataclass
+class SweepConfig:
+    """A sweep file (YAML): ``base`` scenario, ``controllers``, optional ``duration_s`` and
+    ``steady_state_from_s``, ``samples`` random draws with ``seed``, and ``parameters``
+    (see ``Parameter``). Cases are the grid of the ``values`` parameters crossed with the
+    draws of the others; every controller runs every case."""
+
+    base: str = "paper-experiment"
+    controllers: list[str] = field(default_factory=lambda: list(CONTROLLERS))
+    duration_s: float = 0.0  # 0: the base scenario's
+    steady_state_from_s: float = -1.0  # < 0: the base scenario's
+    samples: int = 1
+    seed: int = 0
+    parameters: list[Parameter] = field(default_factory=list)
+
+
+def load_sweep_config(path: str) -> SweepConfig:
+    """Reads and checks a sweep file.
+
+    Raises:
+        ValueError: one line naming the file's problem.
+    """
+    if not os.path.isfile(path):
+        raise ValueError(f"sweep file not found: {path!r}")
+    try:
+        raw = yaml_load(filename=path)
+    except Exception as error:  # noqa: BLE001
+        raise ValueError(f"sweep file {path!r} is not valid YAML: "
+                         f"{' '.join(str(error).split())}") from None
+    if not isinstance(raw, dict):
+        raise ValueError(f"sweep file {path!r} must be a mapping")
+    known = set(SweepConfig.__dataclass_fields__)
+    unknown = set(raw) - known
+    if unknown:
+        raise ValueError(f"sweep file: unknown field {min(unknown)!r} (known: {', '.join(sorted(known))})")
+    for i, entry in enumerate(raw.get("parameters") or []):
+        if not isinstance(entry, dict):
+            raise ValueError(f"sweep file: parameters[{i}] must be a mapping")
+        extra = set(entry) - set(Parameter.__dataclass_fields__)
+        if extra:
+            raise ValueError(f"sweep file: parameters[{i}]: unknown field {min(extra)!r}")
+    try:
+        config = yaml_load_typed(schema=SweepConfig, filename=path, defaults=SweepConfig())
+    except Exception as error:  # noqa: BLE001
+        raise ValueError(f"invalid sweep file {path!r}: {' '.join(str(error).split())}") from None
+    check_sweep_config(config)
+    return config
+
+
+def check_sweep_config(config: SweepConfig) -> Scenario:
+    """Checks ``config`` against its base scenario; returns the base (with the sweep's timing).
+
+    Raises:
+        ValueError: one line naming the bad field.
+    """
+    base = load_scenario(config.base)
+    for name in config.controllers:
+        if name not in CONTROLLERS:
+            raise ValueError(f"sweep 'controllers': unknown controller {name!r} "
+                             f"(known: {', '.join(CONTROLLERS)})")
+    if not config.controllers:
+        raise ValueError("sweep 'controllers' is empty")
+    if config.samples < 1:
+        raise ValueError(f"sweep 'samples' must be >= 1; got {config.samples}")
+    if config.duration_s < 0:
+        raise ValueError(f"sweep 'duration_s' must be > 0 (or 0 for the base's); got {config.duration_s}")
+    if config.duration_s:
+        base.duration_s = config.duration_s
+    if config.steady_state_from_s >= 0:
+        base.steady_state_from_s = config.steady_state_from_s
+    paths = [p.path for p in config.parameters]
+    duplicates = {p for p in paths if paths.count(p) > 1}
+    if duplicates:
+        raise ValueError(f"sweep parameter {min(duplicates)!r} appears twice")
+    for parameter in config.parameters:
+        parameter.check(base)
+    return base
+
+
+def sweep_tasks(config: SweepConfig) -> list[Task]:
+    """Every (case, controller) of ``config`` as a task, in a fixed order."""
+    base = check_sweep_config(config)
+    tasks = []
+    for case_index, values in enumerate(cases(config.parameters, config.samples, config.seed)):
+        try:
+            scenario, error = scenario_for(base, config.parameters, values), ""
+        except ValueError as invalid:  # recorded as a failed run; the sweep goes on
+            scenario, error = base, f"case {case_index}: {invalid}"
+        for controller in config.controllers:
+            row = {"run": len(tasks), "case": case_index}
+            row.update(values)
+            tasks.append(Task(copy.deepcopy(scenario), controller, row, error))
+    return tasks
+
+
+def run_sweep(config: SweepConfig, client, progress=None) -> list[dict]:
+    """Runs the sweep on ``client``; one row per run, in run order."""
+    return run_tasks(client, sweep_tasks(config), progress)

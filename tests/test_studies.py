@@ -1,0 +1,205 @@
+"""Sweeps, tuning and the region map on a small LocalCluster (two workers)."""
+
+import copy
+import math
+
+import numpy as np
+import pytest
+from helpers import run_cli
+
+from satrise_drake.assembly import load_scenario
+from satrise_drake.assembly.scenario import apply_overrides, load_gains_file
+from satrise_drake.runs.simulate import Runner, simulate
+from satrise_drake.studies.gain_space import gain_space
+from satrise_drake.studies.parameters import Parameter, apply_value, cases
+from satrise_drake.studies.sweep import load_sweep_config, run_sweep
+
+pytest.importorskip("dask.distributed")
+pytest.importorskip("optuna")
+
+SWEEP = """
+base: paper-experiment
+controllers: [pid-antiwindup, saturated-rise]
+duration_s: 0.4
+steady_state_from_s: 0.2
+samples: 2
+seed: 3
+parameters:
+  - {path: "initial_position_deg[0]", uniform: [300, 420]}
+  - {path: friction.coulomb_nm, scale: true, uniform: [0.8, 1.2]}
+  - {path: payload.mass_kg, values: [-1.0, 0.2]}
+"""
+
+
+@pytest.fixture(scope="module")
+def client():
+    from satrise_drake.studies.cluster import dask_client
+
+    with dask_client(workers=2) as c:
+        yield c
+
+
+@pytest.fixture
+def sweep_file(tmp_path):
+    path = tmp_path / "s.sweep.yaml"
+    path.write_text(SWEEP)
+    return path
+
+
+def _cli(capsys, args):
+    code = run_cli(args)
+    return code, capsys.readouterr().err
+
+
+def _table(rows):
+    """The rows without wall times, NaN as None (so that equal tables compare equal)."""
+    return [{k: (None if isinstance(v, float) and math.isnan(v) else v)
+             for k, v in r.items() if k != "wall_time_s"} for r in rows]
+
+
+def test_apply_value_sets_scales_and_names_bad_paths():
+    s = load_scenario()
+    apply_value(s, "initial_position_deg[1]", 10.0)
+    assert s.initial_position_deg == [360.0, 10.0]
+    apply_value(s, "friction.coulomb_nm", 2.0, scale=True)
+    assert s.friction.coulomb_nm == pytest.approx([2 * 7.376, 2 * 0.6357])
+    apply_value(s, "payload.mass_kg", 0.3)
+    assert s.payload.mass_kg == 0.3
+    for path, message in (("friction.nope", "no field 'nope'"), ("payload.link", "not a number"),
+                          ("initial_position_deg[5]", "index out of range"), ("a..b", "form")):
+        with pytest.raises(ValueError, match=message):
+            apply_value(s, path, 1.0)
+
+
+def test_cases_are_the_grid_crossed_with_seeded_draws():
+    params = [Parameter(path="payload.mass_kg", values=[0.0, 0.1, 0.2]),
+              Parameter(path="initial_position_deg[0]", uniform=[0.0, 1.0])]
+    first, again = cases(params, 4, seed=9), cases(params, 4, seed=9)
+    assert len(first) == 12 and first == again
+    assert first != cases(params, 4, seed=10)
+    assert sorted({c["payload.mass_kg"] for c in first}) == [0.0, 0.1, 0.2]
+    assert all(0.0 <= c["initial_position_deg[0]"] <= 1.0 for c in first)
+
+
+def test_sweep_file_errors_are_one_line(tmp_path):
+    path = tmp_path / "bad.yaml"
+    for text, message in (
+            ("controllers: [nope]\n", "unknown controller 'nope'"),
+            ("sample: 3\n", "unknown field 'sample'"),
+            ("parameters:\n  - {path: payload.mass_kg}\n", "exactly one of"),
+            ("parameters:\n  - {path: payload.mass_kg, uniform: [1, 0]}\n", "low < high"),
+            ("parameters:\n  - {path: payload.mas, values: [1]}\n", "no field 'mas'")):
+        path.write_text(text)
+        with pytest.raises(ValueError, match=message):
+            load_sweep_config(str(path))
+
+
+def test_runner_reuse_gives_the_fresh_result():
+    scenario = load_scenario()
+    scenario.duration_s = 0.5
+    fresh = simulate(scenario)
+    runner = Runner(scenario)
+    other = copy.deepcopy(scenario)
+    other.initial_position_deg = [100.0, 20.0]
+    other.friction = other.friction.scaled([1.3, 0.7])
+    moved = runner.run(other)
+    again = runner.run(scenario)
+    np.testing.assert_array_equal(again["q"], fresh["q"])
+    assert again.stats["integrator_steps"] == fresh.stats["integrator_steps"]
+    assert np.max(np.abs(moved["q"] - fresh["q"])) > 1.0  # the other run really differed
+    assert np.degrees(moved["q"][0, 0]) == pytest.approx(100.0)
+    changed = copy.deepcopy(scenario)
+    changed.torque_limits_nm = [50.0, 15.0]
+    assert not runner.accepts(changed)
+    with pytest.raises(ValueError, match="does not fit"):
+        runner.run(changed)
+
+
+def test_sweep_is_the_same_on_one_and_two_workers(client, sweep_file):
+    from satrise_drake.studies.cluster import dask_client
+
+    config = load_sweep_config(str(sweep_file))
+    counted = []
+    two = run_sweep(config, client, progress=lambda done, total: counted.append((done, total)))
+    with dask_client(workers=1) as single:
+        one = run_sweep(config, single)
+    assert len(two) == 8 and counted[-1] == (8, 8)
+    assert _table(one) == _table(two)
+    # The invalid case (negative payload) is recorded as failed; the others ran.
+    failed = [r for r in two if r["status"] == "failed"]
+    assert len(failed) == 4 and all("payload.mass_kg" in r["message"] for r in failed)
+    ok = [r for r in two if r["status"] == "ok"]
+    assert len(ok) == 4 and all(math.isfinite(r["max_abs_torque_nm[0]"]) for r in ok)
+    assert all(r["within_limits"] for r in ok)
+
+
+def test_sweep_command_writes_table_report_and_figures(tmp_path, sweep_file, capsys):
+    out = tmp_path / "sweep"
+    code, err = _cli(capsys, ["sweep", "--config", str(sweep_file), "--out", str(out),
+                            "--workers", "2", "--quiet"])
+    assert code == 0, err
+    from satrise_drake.outputs.study import read_table
+
+    rows = read_table(out / "runs.parquet")
+    assert len(rows) == 8 and {"run", "case", "controller", "status", "message"} <= set(rows[0])
+    report = (out / "sweep.md").read_text()
+    assert "| saturated RISE | 2 | 0 | 2 |" in report and "runs per minute" in report
+    assert (out / "error_distribution.png").stat().st_size > 5000
+    assert (out / "worst_torque.png").stat().st_size > 5000
+    code, err = _cli(capsys, ["sweep", "--config", str(tmp_path / "missing.yaml"), "--out",
+                            str(tmp_path / "x")])
+    assert code == 2 and "sweep file not found" in err and not (tmp_path / "x").exists()
+
+
+def test_gain_space_centre_is_the_shipped_pid():
+    scenario = load_scenario()
+    space = gain_space(scenario, "pid-antiwindup")
+    gains = space.gains(np.zeros(6))  # a triple pole at the RISE loop's speed
+    np.testing.assert_allclose(gains.kp, scenario.pid_antiwindup.kp, rtol=1e-5)
+    np.testing.assert_allclose(gains.ki, scenario.pid_antiwindup.ki, rtol=1e-5)
+    np.testing.assert_allclose(gains.kd, scenario.pid_antiwindup.kd, rtol=1e-5)
+    with pytest.raises(ValueError, match="not searched"):
+        gain_space(scenario, "saturated-rise")
+
+
+def test_tune_writes_a_gains_file_that_simulate_and_compare_accept(tmp_path, capsys):
+    out = tmp_path / "tune"
+    code, err = _cli(capsys, ["tune", "--controller", "pid-antiwindup", "--trials", "3",
+                            "--duration", "0.6", "--workers", "2", "--out", str(out), "--quiet"])
+    assert code == 0, err
+    gains = load_gains_file(str(out / "gains.yaml"))
+    assert set(gains) == {"pid_antiwindup"} and len(gains["pid_antiwindup"]["kp"]) == 2
+    tuned = apply_overrides(load_scenario(), gains)
+    assert tuned.pid_antiwindup.kp == pytest.approx(gains["pid_antiwindup"]["kp"])
+    assert (out / "history.parquet").exists() and "3 trials" in (out / "tune.md").read_text()
+    code, err = _cli(capsys, ["simulate", "--controller", "pid-antiwindup", "--gains",
+                                  str(out / "gains.yaml"), "--duration", "0.2", "--out",
+                                  str(tmp_path / "sim"), "--quiet"])
+    assert code == 0, err
+    code, err = _cli(capsys, ["compare", "--gains", str(out / "gains.yaml"), "--duration", "0.2",
+                            "--out", str(tmp_path / "cmp"), "--quiet", "--beside", ""])
+    assert code == 0, err
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("pid: {kp: [1, 2]}\n")
+    code, err = _cli(capsys, ["simulate", "--gains", str(bad), "--out", str(tmp_path / "y")])
+    assert code == 2 and "unknown field 'pid'" in err
+
+
+def test_region_command_maps_a_small_grid(tmp_path, capsys):
+    out = tmp_path / "region"
+    code, err = _cli(capsys, ["region", "--controller", "pid-antiwindup", "--points", "2",
+                            "--span-turns", "0.05", "--duration", "3", "--steady-from", "2",
+                            "--workers", "2",
+                            "--out", str(out), "--quiet"])
+    assert code == 0, err
+    from satrise_drake.outputs.study import read_table
+
+    rows = read_table(out / "region.parquet")
+    assert len(rows) == 4
+    assert {r["offset_deg[0]"] for r in rows} == {-18.0, 18.0}
+    assert all(r["converged"] for r in rows)  # 18 deg off: the PID catches every corner
+    assert "4 runs on a 2 x 2 grid" in (out / "region.md").read_text()
+    assert (out / "region.png").stat().st_size > 5000
+    code, err = _cli(capsys, ["region", "--controller", "pid-antiwindup", "--duration", "3",
+                              "--out", str(tmp_path / "r2"), "--quiet"])
+    assert code == 2 and "steady state starts at 10 s" in err
