@@ -82,7 +82,7 @@ def test_reference_is_stored_and_renewed_with_the_scenario(tmp_path):
 
 
 def test_bench_writes_its_table(tmp_path, capsys):
-    assert bench_main(["--duration", "0.3", "--out", str(tmp_path)]) == 0
+    assert bench_main(["--duration", "0.3", "--no-sweep", "--out", str(tmp_path)]) == 0
     results = json.loads((tmp_path / "results.json").read_text())
     names = [row["variant"] for row in results["variants"]]
     assert names == ["witness", "plain", "sampled", "peer"]
@@ -98,3 +98,13 @@ def test_bench_writes_its_table(tmp_path, capsys):
     assert "| witness |" in text and "| peer (matched) |" in text
     assert bench_main(["--duration", "-1", "--out", str(tmp_path)]) == 2
     assert "--duration must be positive" in capsys.readouterr().err
+
+
+def test_sweep_throughput_runs_on_one_and_two_workers():
+    pytest.importorskip("dask.distributed")
+    from satrise_drake.bench.__main__ import sweep_throughput
+
+    result = sweep_throughput("paper-experiment", cases=1, duration_s=0.2)
+    assert result["runs"] == 3 and result["ok_1"] == 3 and result["ok_2"] == 3
+    assert result["runs_per_minute_1"] > 0 and result["runs_per_minute_2"] > 0
+    assert result["ratio"] == pytest.approx(result["runs_per_minute_2"] / result["runs_per_minute_1"])

@@ -198,6 +198,21 @@ def scenario_path(name_or_file: str) -> str:
                      f"({', '.join(shipped)}) nor a file")
 
 
+def read_yaml_file(path: str, kind: str):
+    """The parsed contents of the YAML file ``path`` (a ``kind`` file, for the messages).
+
+    Raises:
+        ValueError: one line: the file is missing, or not valid YAML and why.
+    """
+    if not os.path.isfile(path):
+        raise ValueError(f"{kind} file not found: {path!r}")
+    try:
+        return yaml_load(filename=path)
+    except Exception as error:  # noqa: BLE001 (any parse failure becomes one line)
+        raise ValueError(f"{kind} file {path!r} is not valid YAML: "
+                         f"{' '.join(str(error).split())}") from None
+
+
 def load_scenario(name_or_file: str = DEFAULT_SCENARIO) -> Scenario:
     """Loads a scenario by shipped name or YAML file and validates it.
 
@@ -205,11 +220,7 @@ def load_scenario(name_or_file: str = DEFAULT_SCENARIO) -> Scenario:
         ValueError: one line naming the unknown name, the bad YAML field or the bad value.
     """
     path = scenario_path(name_or_file)
-    try:
-        raw = yaml_load(filename=path)
-    except Exception as error:  # noqa: BLE001 (any parse failure becomes one line)
-        message = " ".join(str(error).split())
-        raise ValueError(f"scenario file {path!r} is not valid YAML: {message}") from None
+    raw = read_yaml_file(path, "scenario")
     if raw is None:
         raw = {}
     _check_fields(Scenario, raw, prefix="")
@@ -252,13 +263,7 @@ def load_gains_file(path: str) -> dict:
     Raises:
         ValueError: one line naming the missing file, the bad YAML or the unknown field.
     """
-    if not os.path.isfile(path):
-        raise ValueError(f"gains file not found: {path!r}")
-    try:
-        raw = yaml_load(filename=path)
-    except Exception as error:  # noqa: BLE001
-        raise ValueError(f"gains file {path!r} is not valid YAML: "
-                         f"{' '.join(str(error).split())}") from None
+    raw = read_yaml_file(path, "gains")
     if not isinstance(raw, dict) or not raw:
         raise ValueError(f"gains file {path!r} must map controller gain blocks "
                          f"({', '.join(GAIN_FIELDS)})")

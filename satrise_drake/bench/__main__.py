@@ -87,6 +87,37 @@ def controller_cost_us(scenario, *, samples: int = 2000) -> dict:
             "budget_us": sampled.period * 1e6}
 
 
+THROUGHPUT_CASES = 4
+THROUGHPUT_DURATION_S = 5.0
+
+
+def sweep_throughput(scenario_name: str, cases: int = THROUGHPUT_CASES,
+                     duration_s: float = THROUGHPUT_DURATION_S) -> dict:
+    """Runs per minute of one small sweep (``cases`` random initial conditions x the three
+    controllers, ``duration_s`` each) on a LocalCluster of 1 and of 2 workers; the
+    clusters' start-up is not timed."""
+    from satrise_drake.studies.cluster import dask_client, run_tasks
+    from satrise_drake.studies.parameters import Parameter
+    from satrise_drake.studies.sweep import SweepConfig, sweep_tasks
+
+    config = SweepConfig(base=scenario_name, duration_s=duration_s,
+                         steady_state_from_s=duration_s / 2, samples=cases, seed=1, parameters=[
+                             Parameter(path="initial_position_deg[0]", uniform=[180.0, 540.0]),
+                             Parameter(path="initial_position_deg[1]", uniform=[-360.0, 0.0])])
+    tasks = sweep_tasks(config)
+    out = {"runs": len(tasks), "run_duration_s": duration_s}
+    for workers in (1, 2):
+        with dask_client(workers=workers) as client:
+            client.run(lambda: None)  # the workers are up
+            start = time.perf_counter()
+            rows = run_tasks(client, tasks)
+            wall = time.perf_counter() - start
+        out[f"runs_per_minute_{workers}"] = 60 * len(rows) / wall
+        out[f"ok_{workers}"] = sum(r["status"] == "ok" for r in rows)
+    out["ratio"] = out["runs_per_minute_2"] / out["runs_per_minute_1"]
+    return out
+
+
 def markdown(results: dict) -> str:
     m = results["machine"]
     peer_time = results["peer_wall_time_s"]
@@ -124,6 +155,17 @@ def markdown(results: dict) -> str:
          f"{c['budget_us']:.0f} us budget); {c['continuous_us_per_evaluation']:.0f} us per "
          "continuous derivative and control evaluation."),
         "",
+    ]
+    sweep = results.get("sweep_throughput")
+    if sweep:
+        lines += [
+            (f"Sweep throughput (`satrise-drake sweep` machinery, {sweep['runs']} runs of "
+             f"{sweep['run_duration_s']:g} s, all three controllers): "
+             f"{sweep['runs_per_minute_1']:.1f} runs per minute on 1 worker, "
+             f"{sweep['runs_per_minute_2']:.1f} on 2, ratio {sweep['ratio']:.2f}."),
+            "",
+        ]
+    lines += [
         "Targets: " + "; ".join(
             f"{t['name']}: {t['measured']:.2f} against {t['target']:g} "
             f"({'met' if t['met'] else 'not met'})" for t in results["targets"]) + ".",
@@ -138,6 +180,8 @@ def main(argv=None) -> int:
     parser.add_argument("--scenario", default="paper-experiment")
     parser.add_argument("--duration", type=float, default=None,
                         help="simulated seconds (default: the scenario's, 30 s)")
+    parser.add_argument("--no-sweep", action="store_true",
+                        help="skip the sweep throughput line (1 and 2 Dask workers)")
     parser.add_argument("--out", default="benchmarks", type=Path,
                         help="directory of results.json, results.md and the stored references")
     args = parser.parse_args(argv)
@@ -191,6 +235,7 @@ def main(argv=None) -> int:
         "peer_matched": peer.max_e1_deviation_deg <= variants[0].max_e1_deviation_deg,
         "peer_wall_time_s": peer.wall_time_s,
         "controller_cost": controller_cost_us(scenario),
+        "sweep_throughput": None if args.no_sweep else sweep_throughput(args.scenario),
         "targets": targets,
         "bench_wall_time_s": time.perf_counter() - start,
     }

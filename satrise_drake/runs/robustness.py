@@ -5,10 +5,14 @@ import os
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.common.yaml import yaml_load
 
 from satrise_drake.assembly.arm import models_dir
-from satrise_drake.assembly.scenario import Scenario, apply_overrides, load_scenario
+from satrise_drake.assembly.scenario import (
+    Scenario,
+    apply_overrides,
+    load_scenario,
+    read_yaml_file,
+)
 from satrise_drake.runs.compare import PAPER_ORDER
 from satrise_drake.runs.run import Run
 from satrise_drake.runs.simulate import simulate
@@ -32,13 +36,7 @@ def load_cases(path: str | None = None) -> list[Case]:
         ValueError: one line naming the case and the bad field.
     """
     path = path or os.path.join(models_dir(), SHIPPED_CASES)
-    if not os.path.isfile(path):
-        raise ValueError(f"robustness case file not found: {path!r}")
-    try:
-        raw = yaml_load(filename=path)
-    except Exception as error:  # noqa: BLE001 (any parse failure becomes one line)
-        raise ValueError(f"robustness case file {path!r} is not valid YAML: "
-                         f"{' '.join(str(error).split())}") from None
+    raw = read_yaml_file(path, "robustness case")
     if not isinstance(raw, dict) or not isinstance(raw.get("cases"), list) or not raw["cases"]:
         raise ValueError(f"robustness case file {path!r} needs a non-empty 'cases' list")
     unknown = set(raw) - {"base", "duration_s", "cases"}

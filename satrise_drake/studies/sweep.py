@@ -2,13 +2,12 @@
 
 
 import copy
-import os
 from dataclasses import dataclass, field
 
-from pydrake.common.yaml import yaml_load, yaml_load_typed
+from pydrake.common.yaml import yaml_load_typed
 
 from satrise_drake.assembly.controllers import CONTROLLERS
-from satrise_drake.assembly.scenario import Scenario, load_scenario
+from satrise_drake.assembly.scenario import Scenario, load_scenario, read_yaml_file
 from satrise_drake.studies.cluster import Task, run_tasks
 from satrise_drake.studies.parameters import Parameter, cases, scenario_for
 
@@ -35,13 +34,7 @@ def load_sweep_config(path: str) -> SweepConfig:
     Raises:
         ValueError: one line naming the file's problem.
     """
-    if not os.path.isfile(path):
-        raise ValueError(f"sweep file not found: {path!r}")
-    try:
-        raw = yaml_load(filename=path)
-    except Exception as error:  # noqa: BLE001
-        raise ValueError(f"sweep file {path!r} is not valid YAML: "
-                         f"{' '.join(str(error).split())}") from None
+    raw = read_yaml_file(path, "sweep")
     if not isinstance(raw, dict):
         raise ValueError(f"sweep file {path!r} must be a mapping")
     known = set(SweepConfig.__dataclass_fields__)
