@@ -162,6 +162,8 @@ def _parser() -> argparse.ArgumentParser:
     tun.add_argument("--seed", type=int, default=0, help="the sampler's seed (default 0)")
     tun.add_argument("--speed", choices=("rise", "hardware"), default="rise",
                      help="loop-speed bound: the saturated RISE law's (default) or 1 kHz's")
+    tun.add_argument("--sampler", choices=("cmaes", "tpe"), default="cmaes",
+                     help="Optuna sampler: CMA-ES from the box's start (default) or TPE")
     cluster_options(tun)
 
     reg = commands.add_parser("region", help="the empirical region of attraction")
@@ -231,6 +233,7 @@ def _tune(args) -> int:
         workers = len(client.scheduler_info()["workers"])
         result = tune(args.controller, scenarios, client, trials=args.trials, batch=workers,
                       seed=args.seed, speed=args.speed, duration_s=args.duration,
+                      sampler=args.sampler,
                       progress=None if args.quiet else RunCounter("trials"))
     path = write_tune(result, args.out)
     print(f"{PROG}: best of {len(result.trials)} trials: summed steady-state RMS error "
@@ -250,7 +253,9 @@ def _region(args) -> int:
                       duration_s=args.duration, steady_state_from_s=args.steady_from,
                       switch_resolution_s=args.switch_resolution,
                       progress=None if args.quiet else RunCounter())
-    path = write_region(rows, args.controller, scenario.name, args.threshold_deg, args.out)
+    steady = scenario.steady_state_from_s if args.steady_from is None else args.steady_from
+    path = write_region(rows, args.controller, scenario.name, args.threshold_deg, steady,
+                        args.out)
     print(f"{PROG}: {sum(r['converged'] for r in rows)} of {len(rows)} initial offsets "
           f"converge; wrote {path}", file=sys.stderr)
     return 0

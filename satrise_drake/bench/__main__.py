@@ -192,6 +192,12 @@ def main(argv=None) -> int:
                 raise ValueError(f"--duration must be positive; got {args.duration}")
             scenario.duration_s = args.duration
         import scipy  # noqa: F401  (the peer's solver)
+        if not args.no_sweep:
+            try:
+                import dask.distributed  # noqa: F401  (the sweep throughput line)
+            except ImportError:
+                raise ValueError("the sweep throughput line needs dask.distributed: pip "
+                                 "install 'satrise-drake[studies]', or pass --no-sweep") from None
     except (ValueError, ImportError) as error:
         print(f"satrise-drake bench: {error}", file=sys.stderr)
         return 2

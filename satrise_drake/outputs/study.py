@@ -177,7 +177,7 @@ def sweep_figures(rows: list[dict], limits, folder: Path) -> None:
 
 
 def region_figure(rows: list[dict], path: Path, *, title: str, threshold_deg: float,
-                  paper_offset_deg=(360.0, -180.0)) -> None:
+                  steady_state_from_s: float, paper_offset_deg=(360.0, -180.0)) -> None:
     """The region map: one cell per initial offset, green converged, red not, grey failed;
     the paper's initial condition marked."""
     import matplotlib
@@ -207,7 +207,8 @@ def region_figure(rows: list[dict], path: Path, *, title: str, threshold_deg: fl
     ax.set_yticks(ticks)
     converged = int(sum(r["converged"] for r in rows))
     ax.set_title(f"{title}: {converged} of {len(rows)} converge", fontsize=10)
-    ax.legend(handles=[Patch(color="#4caf50", label=f"RMS error < {threshold_deg:g} deg"),
+    ax.legend(handles=[Patch(color="#4caf50", label=f"RMS error < {threshold_deg:g} deg "
+                                                     f"over t >= {steady_state_from_s:g} s"),
                        Patch(color="#e53935", label="not converged"),
                        Patch(color="#9e9e9e", label="failed"),
                        plt.Line2D([], [], marker="*", color="k", mfc="gold", ls="none", ms=10,
@@ -219,13 +220,14 @@ def region_figure(rows: list[dict], path: Path, *, title: str, threshold_deg: fl
 
 
 def region_markdown(rows: list[dict], controller: str, scenario_name: str, threshold_deg: float,
-                    table: Path) -> str:
+                    steady_state_from_s: float, table: Path) -> str:
     offsets = sorted({r["offset_deg[0]"] for r in rows})
     by_cell = {(r["offset_deg[0]"], r["offset_deg[1]"]): r for r in rows}
     lines = [f"# Region of attraction: {_label(controller)}, scenario `{scenario_name}`", "",
              (f"{len(rows)} runs on a {len(offsets)} x {len(offsets)} grid of initial offsets; "
-              f"converged: {sum(r['converged'] for r in rows)} (every joint's steady-state RMS "
-              f"error below {threshold_deg:g} deg); table `{table.name}`. Rows: joint 2's "
+              f"converged: {sum(r['converged'] for r in rows)} (every joint's RMS error over "
+              f"t >= {steady_state_from_s:g} s below {threshold_deg:g} deg: converged by then); "
+              f"table `{table.name}`. Rows: joint 2's "
               "offset, columns: joint 1's; `+` converged, `-` not, `x` failed; the paper's "
               "initial condition is (360, -180)."), "",
              "| q2 \\ q1 [deg] | " + " | ".join(f"{o:g}" for o in offsets) + " |",
@@ -299,13 +301,15 @@ def write_tune(result, out_dir: str) -> Path:
 PROG_NOTE = "satrise-drake tune:"
 
 
-def write_region(rows, controller, scenario_name, threshold_deg, out_dir: str) -> Path:
+def write_region(rows, controller, scenario_name, threshold_deg, steady_state_from_s,
+                 out_dir: str) -> Path:
     """``region.parquet`` (or ``.csv``), ``region.png``, ``region.md`` (last)."""
     with atomic_output_dir(out_dir, final_file="region.md") as staging:
         folder = Path(staging)
         table = write_table(rows, folder, "region")
         region_figure(rows, folder / "region.png", title=_label(controller),
-                      threshold_deg=threshold_deg)
+                      threshold_deg=threshold_deg, steady_state_from_s=steady_state_from_s)
         (folder / "region.md").write_text(region_markdown(rows, controller, scenario_name,
-                                                          threshold_deg, table))
+                                                          threshold_deg, steady_state_from_s,
+                                                          table))
     return Path(out_dir) / "region.md"

@@ -39,25 +39,43 @@ def _with_gains(scenario: Scenario, space: GainSpace, gains, duration_s: float |
     return s
 
 
+SAMPLERS = ("cmaes", "tpe")
+
+
+def _sampler(name: str, space: GainSpace, keys: list[str], seed: int):
+    import optuna
+
+    if name == "cmaes":
+        # CMA-ES from the box's start point, a step of a third of the widest side (log units).
+        sigma0 = float(np.max(space.upper - space.lower)) / 3.0
+        return optuna.samplers.CmaEsSampler(x0=dict(zip(keys, space.start)), sigma0=sigma0,
+                                            seed=seed)
+    if name == "tpe":
+        return optuna.samplers.TPESampler(seed=seed)
+    raise ValueError(f"sampler must be one of {', '.join(SAMPLERS)}; got {name!r}")
+
+
 def tune(controller: str, scenarios: list[Scenario], client, *, trials: int = 40,
          batch: int = 2, seed: int = 0, speed: str = "rise", duration_s: float | None = 20.0,
-         progress=None) -> TuneResult:
-    """Searches ``controller``'s gains with a seeded TPE sampler, ``batch`` trials at a time
-    (one Dask task per trial and scenario)."""
+         sampler: str = "cmaes", progress=None) -> TuneResult:
+    """Searches ``controller``'s gains with a seeded Optuna sampler (CMA-ES from the box's
+    start point, or TPE), ``batch`` trials at a time (one Dask task per trial and scenario)."""
     try:
         import optuna
-    except ImportError:
-        raise ValueError("tune needs optuna: pip install 'satrise-drake[studies]'") from None
+        if sampler == "cmaes":
+            import cmaes  # noqa: F401 (Optuna's CmaEsSampler runs on it)
+    except ImportError as error:
+        raise ValueError(f"tune needs {error.name}: pip install 'satrise-drake[studies]'") from None
     if trials < 1:
         raise ValueError(f"trials must be >= 1; got {trials}")
     if not scenarios:
         raise ValueError("tune needs at least one scenario")
     space = gain_space(scenarios[0], controller, speed)
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = optuna.create_study(direction="minimize",
-                                sampler=optuna.samplers.TPESampler(seed=seed))
     keys = [f"x{i}" for i in range(len(space.names))]
-    study.enqueue_trial(dict(zip(keys, space.start)))
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(direction="minimize", sampler=_sampler(sampler, space, keys, seed))
+    if sampler == "tpe":
+        study.enqueue_trial(dict(zip(keys, space.start)))
     history = []
     while len(history) < trials:
         asked = [study.ask() for _ in range(min(batch, trials - len(history)))]
