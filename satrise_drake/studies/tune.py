@@ -10,6 +10,7 @@ shipped gains came from, starting from its centre point.
 import copy
 import dataclasses
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -47,9 +48,13 @@ def _sampler(name: str, space: GainSpace, keys: list[str], seed: int):
 
     if name == "cmaes":
         # CMA-ES from the box's start point, a step of a third of the widest side (log units).
+        # (Optuna 4.9 deprecates x0 and sigma0 for removal in 6.0; without them CMA-ES starts
+        # at the box's centre with a sixth of its narrowest side, far from the fair optimum.)
         sigma0 = float(np.max(space.upper - space.lower)) / 3.0
-        return optuna.samplers.CmaEsSampler(x0=dict(zip(keys, space.start)), sigma0=sigma0,
-                                            seed=seed)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FutureWarning)
+            return optuna.samplers.CmaEsSampler(x0=dict(zip(keys, space.start)), sigma0=sigma0,
+                                                seed=seed)
     if name == "tpe":
         return optuna.samplers.TPESampler(seed=seed)
     raise ValueError(f"sampler must be one of {', '.join(SAMPLERS)}; got {name!r}")
