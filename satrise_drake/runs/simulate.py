@@ -125,10 +125,14 @@ def configure_simulator(simulator: Simulator, config: SimulationConfig | None = 
 
 
 def make_simulator(experiment: Experiment) -> Simulator:
-    """A Simulator for ``experiment`` set to the scenario's integration settings and q(0)."""
+    """A Simulator on a new default Context of ``experiment``'s diagram, set to its scenario's
+    integration settings, friction coefficients and initial state."""
     scenario = experiment.scenario
     simulator = configure_simulator(Simulator(experiment.diagram), scenario.simulation)
     context = simulator.get_mutable_context()
+    friction = experiment.loop.friction
+    if friction is not None:
+        friction.set_friction(friction.GetMyMutableContextFromRoot(context), scenario.friction)
     plant = experiment.loop.plant
     plant_context = plant.GetMyMutableContextFromRoot(context)
     plant.SetPositions(plant_context, np.radians(scenario.initial_position_deg))
@@ -151,19 +155,20 @@ def structure_key(scenario: Scenario, controller: str) -> str:
 
 
 class Runner:
-    """One built experiment and its Simulator, reused for many runs.
+    """One built experiment, reused for many runs.
 
-    Each ``run`` starts a Simulator on a Context of the diagram's defaults (time, every
-    state, every parameter) and sets what the run's scenario changes there: the initial
-    state, the friction coefficients (a parameter of ``JointFriction``) and the payload. Building a diagram costs far more than resetting a Context, and pydrake does
-    not give all of a diagram's memory back, so a sweep keeps one ``Runner`` per structure.
+    Each ``run`` starts a new Simulator on a new default Context of the diagram (so nothing
+    of an earlier run's integrator, loggers or state carries over) and sets there what the
+    run's scenario changes: the initial state, the friction coefficients (a parameter of
+    ``JointFriction``) and the payload. Building a diagram costs far more than a Context,
+    and pydrake does not give all of a diagram's memory back, so a sweep keeps one
+    ``Runner`` per structure (``structure_key``).
     """
 
     def __init__(self, scenario: Scenario, controller: str = "saturated-rise"):
         self.controller = controller
         self.key = structure_key(scenario, controller)
         self.experiment = build_experiment(scenario, controller)
-        self._defaults = self.experiment.diagram.CreateDefaultContext()
 
     def accepts(self, scenario: Scenario) -> bool:
         """Whether ``scenario`` differs from this runner's only in ``CONTEXT_FIELDS``."""
@@ -180,18 +185,8 @@ class Runner:
                              "more than initial state, friction and payload)")
         validate_scenario(scenario)
         experiment = dataclasses.replace(self.experiment, scenario=scenario)
-        # A new Simulator (and Context) per run: nothing of the integrator's or the loggers'
-        # history carries over, so a run's result does not depend on what ran before it.
-        simulator = configure_simulator(Simulator(experiment.diagram), scenario.simulation)
+        simulator = make_simulator(experiment)
         context = simulator.get_mutable_context()
-        context.SetTimeStateAndParametersFrom(self._defaults)
-        context.SetAccuracy(scenario.simulation.accuracy)
-        loop = experiment.loop
-        loop.friction.set_friction(loop.friction.GetMyMutableContextFromRoot(context),
-                                   scenario.friction)
-        plant_context = loop.plant.GetMyMutableContextFromRoot(context)
-        loop.plant.SetPositions(plant_context, np.radians(scenario.initial_position_deg))
-        loop.plant.SetVelocities(plant_context, np.radians(scenario.initial_velocity_deg_s))
         payload = scenario.payload
         attach_at = payload.attach_time_s if payload.mass_kg > 0 else math.inf
         if attach_at == 0.0:
@@ -288,6 +283,7 @@ def _collect(experiment: Experiment, simulator: Simulator, duration: float, wall
     context = simulator.get_context()
     n = loop.plant.num_velocities()
     logs = {name: logger.FindLog(context) for name, logger in loop.loggers.items()}
+    # Copies: the logs live in this run's Context, which goes when the Simulator does.
     t = logs["state"].sample_times().copy()
     state = logs["state"].data().T.copy()
     desired = logs["desired_state"].data().T.copy()
