@@ -293,12 +293,10 @@ def write_tune(result, out_dir: str) -> Path:
             "", "```yaml", f"{result.field}:", block, "```", "",
             "![history](history.png)", ""]))
         (folder / "gains.yaml").write_text(
-            f"# {PROG_NOTE} best of {len(result.trials)} trials: summed steady-state RMS error "
+            f"# satrise-drake tune: best of {len(result.trials)} trials: summed steady-state RMS error "
             f"{result.best_value:.5f} deg\n" + yaml_dump(gains))
     return Path(out_dir) / "gains.yaml"
 
-
-PROG_NOTE = "satrise-drake tune:"
 
 
 def write_region(rows, controller, scenario_name, threshold_deg, steady_state_from_s,
