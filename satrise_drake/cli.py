@@ -358,34 +358,27 @@ def _compare(args) -> int:
     return 0
 
 
+def _scenarios(args) -> int:
+    for name, path in shipped_scenarios().items():
+        print(f"{name}\t{path}")
+    return 0
+
+
+COMMANDS = {"simulate": _simulate, "compare": _compare, "screenshot": _screenshot,
+            "robustness": _robustness, "sweep": _sweep, "tune": _tune, "region": _region,
+            "scenarios": _scenarios}
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
-        if args.command == "simulate":
-            return _simulate(args)
-        if args.command == "compare":
-            return _compare(args)
-        if args.command == "screenshot":
-            return _screenshot(args)
-        if args.command == "robustness":
-            return _robustness(args)
-        if args.command == "sweep":
-            return _sweep(args)
-        if args.command == "tune":
-            return _tune(args)
-        if args.command == "region":
-            return _region(args)
-        if args.command == "scenarios":
-            for name, path in shipped_scenarios().items():
-                print(f"{name}\t{path}")
-            return 0
+        return COMMANDS[args.command](args)
     except ValueError as error:
         print(f"{PROG}: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
         return 130
-    return 2
 
 
 if __name__ == "__main__":

@@ -69,11 +69,13 @@ class FrictionParams:
 
 def friction_torque(params: dict[str, np.ndarray], velocity: np.ndarray) -> np.ndarray:
     """F(q') of section VI, per joint (a torque opposing the motion for g2 >= g3)."""
-    p = params
-    return (p["stribeck_nm"] * (np.tanh(p["stribeck_fast_s_per_rad"] * velocity)
-                                - np.tanh(p["stribeck_slow_s_per_rad"] * velocity))
-            + p["coulomb_nm"] * np.tanh(p["coulomb_sharpness_s_per_rad"] * velocity)
-            + p["viscous_nm_s_per_rad"] * velocity)
+    return _friction(*(params[name] for name in FRICTION_FIELDS), velocity)
+
+
+def _friction(g1, g2, g3, g4, g5, g6, v):
+    """``g1 (tanh(g2 v) - tanh(g3 v)) + g4 tanh(g5 v) + g6 v``, coefficients in
+    ``FRICTION_FIELDS`` order."""
+    return g1 * (np.tanh(g2 * v) - np.tanh(g3 * v)) + g4 * np.tanh(g5 * v) + g6 * v
 
 
 class JointFriction(LeafSystem):
@@ -137,4 +139,4 @@ class JointFriction(LeafSystem):
     def _CalcForce(self, context: Context, output: BasicVector) -> None:
         v = self._state.Eval(context)[self._n:]
         rows = context.get_numeric_parameter(self._coefficients).get_value().reshape(6, self._n)
-        output.SetFromVector(-friction_torque(dict(zip(FRICTION_FIELDS, rows)), v))
+        output.SetFromVector(-_friction(*rows, v))
