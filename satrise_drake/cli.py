@@ -10,6 +10,7 @@ import sys
 
 from satrise_drake.assembly.controllers import CONTROLLERS
 from satrise_drake.assembly.scenario import DEFAULT_SCENARIO, load_scenario, shipped_scenarios
+from satrise_drake.studies.tune import SAMPLERS
 
 PROG = "satrise-drake"
 
@@ -150,20 +151,23 @@ def _parser() -> argparse.ArgumentParser:
     swp.add_argument("--out", required=True, metavar="DIR", help="output folder")
     cluster_options(swp)
 
-    tun = commands.add_parser("tune", help="a baseline's gains by Optuna, trials on Dask")
+    tun = commands.add_parser("tune", help="a baseline's gains by a seeded search, trials on Dask")
     tun.add_argument("--controller", required=True, choices=("pid-antiwindup", "adaptive-bounded"))
     tun.add_argument("--scenario", nargs="+", default=[DEFAULT_SCENARIO], metavar="NAME_OR_FILE",
                      help="one or more scenarios; the objective sums over them")
     tun.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    tun.add_argument("--trials", type=_positive_int, default=40, help="trials (default 40)")
+    tun.add_argument("--trials", type=_positive_int, default=60, help="trials (default 60)")
     tun.add_argument("--duration", type=_positive_float, default=20.0, metavar="S",
                      help="simulated time per trial [s] (default 20; steady state from the "
                           "scenario's steady_state_from_s)")
-    tun.add_argument("--seed", type=int, default=0, help="the sampler's seed (default 0)")
+    tun.add_argument("--seed", type=int, default=0,
+                     help="seed of the Optuna samplers (default 0; the compass search has none)")
     tun.add_argument("--speed", choices=("rise", "hardware"), default="rise",
                      help="loop-speed bound: the saturated RISE law's (default) or 1 kHz's")
-    tun.add_argument("--sampler", choices=("cmaes", "tpe"), default="cmaes",
-                     help="Optuna sampler: CMA-ES from the box's start (default) or TPE")
+    tun.add_argument("--sampler", choices=SAMPLERS, default="compass",
+                     help="compass search (default; deterministic, two trials at a time: it "
+                          "derived the shipped gains), or Optuna's CMA-ES or TPE (seeded, a "
+                          "trial per worker at a time)")
     cluster_options(tun)
 
     reg = commands.add_parser("region", help="the empirical region of attraction")

@@ -162,6 +162,26 @@ def test_gain_space_centre_is_the_shipped_pid():
         gain_space(scenario, "saturated-rise")
 
 
+def test_compass_tune_is_the_same_one_or_two_trials_at_a_time(client):
+    from satrise_drake.studies.tune import tune
+
+    scenario = load_scenario()
+    scenario.steady_state_from_s = 0.3
+    kwargs = {"trials": 4, "duration_s": 0.6, "sampler": "compass"}
+    one = tune("pid-antiwindup", [scenario], client, batch=1, **kwargs)
+    two = tune("pid-antiwindup", [scenario], client, batch=2, **kwargs)
+    assert [t["trial"] for t in one.trials] == [0, 1, 2, 3]
+    assert _table(one.trials) == _table(two.trials)
+    values = [t["value"] for t in one.trials]
+    assert all(t["feasible"] for t in one.trials) and one.best_value == min(values)
+    # The first trial is the box's start point (w1 = w2 = w_max / 2, zeta = 0.7).
+    space = gain_space(scenario, "pid-antiwindup")
+    np.testing.assert_array_equal([one.trials[0][n] for n in space.names], space.start)
+    # The second moves coordinate 0 (log w1/w_max of joint 1) up by the unit step, onto the
+    # box's face at 0.
+    assert one.trials[1]["log w1/w_max [0]"] == 0.0
+
+
 def test_tune_writes_a_gains_file_that_simulate_and_compare_accept(tmp_path, capsys):
     out = tmp_path / "tune"
     code, err = _cli(capsys, ["tune", "--controller", "pid-antiwindup", "--trials", "3",

@@ -1,10 +1,15 @@
-"""``satrise-drake tune``: a baseline's gains by Optuna, trials evaluated on Dask.
+"""``satrise-drake tune``: a baseline's gains by a seeded search, trials evaluated on Dask.
 
 The objective is the steady-state RMS error summed over joints (and over the scenarios, when
 several are given); a trial whose run fails, goes non-finite or leaves the torque limits, or
 whose gains the controller refuses (the adaptive law's a-priori bound), scores ``PENALTY``.
-The search is over the fair coordinates of ``gain_space`` (equal loop speed), the same box the
-shipped gains came from, starting from its centre point.
+The search is over the fair coordinates of ``gain_space`` (equal loop speed), starting from
+the box's start point, by one of three samplers:
+
+- ``compass``: the deterministic compass search of ``compass_search``, which derived the
+  shipped baseline gains (their optimum lies on the box's faces, which it reaches directly);
+- ``cmaes``: Optuna's CMA-ES;
+- ``tpe``: Optuna's tree-structured Parzen estimator.
 """
 
 import copy
@@ -20,6 +25,7 @@ from satrise_drake.studies.cluster import Task, run_tasks
 from satrise_drake.studies.gain_space import GainSpace, gain_space
 
 PENALTY = 1e6
+SAMPLERS = ("compass", "cmaes", "tpe")
 
 
 @dataclass
@@ -40,10 +46,57 @@ def _with_gains(scenario: Scenario, space: GainSpace, gains, duration_s: float |
     return s
 
 
-SAMPLERS = ("cmaes", "tpe")
+def compass_search(evaluate, x0, lower, upper, *, evaluations: int, step: float = 1.0,
+                   min_step: float = 1e-2, batch: int = 2, on_try=None):
+    """Deterministic compass search in a box (a coordinate pattern search; Kolda, Lewis and
+    Torczon, SIAM Review 45(3), 2003): for each coordinate in turn try ``x + step e_i``, then
+    ``x - step e_i`` (clipped onto the box; a point that the clip leaves at ``x`` is skipped),
+    and move to the first that improves; after a sweep with no move, halve the step. Stops
+    after ``evaluations`` points or when the step falls to ``min_step``.
+
+    ``evaluate(points) -> values`` evaluates a list of points (in parallel). With ``batch >= 2``
+    both points of a coordinate are evaluated at once; when the first improves, the second is
+    dropped as if never tried, so the path, the count and the result are those of the
+    one-at-a-time search whatever ``batch``. Returns the tried ``[(x, f(x)), ...]`` in the
+    order the one-at-a-time search tries them, each also passed to ``on_try(x, f(x))`` as it
+    is settled."""
+    lower, upper = np.asarray(lower, float), np.asarray(upper, float)
+    x = np.clip(np.asarray(x0, float), lower, upper)
+    tried = []
+
+    def settle(point, value):
+        tried.append((point, value))
+        if on_try:
+            on_try(point, value)
+
+    fx = evaluate([x])[0]
+    settle(x, fx)
+    while len(tried) < evaluations and step > min_step:
+        moved = False
+        for i in range(len(x)):
+            points = []
+            for sign in (1.0, -1.0):
+                point = x.copy()
+                point[i] = np.clip(point[i] + sign * step, lower[i], upper[i])
+                if point[i] != x[i]:
+                    points.append(point)
+            points = points[:evaluations - len(tried)]
+            values = []
+            for k in range(0, len(points), max(1, batch)):
+                values += evaluate(points[k:k + max(1, batch)])
+                if any(v < fx for v in values):
+                    break
+            for point, value in zip(points, values):
+                settle(point, value)
+                if value < fx:
+                    x, fx, moved = point, value, True
+                    break
+        if not moved:
+            step /= 2
+    return tried
 
 
-def _sampler(name: str, space: GainSpace, keys: list[str], seed: int):
+def _optuna_sampler(name: str, space: GainSpace, keys: list[str], seed: int):
     import optuna
 
     if name == "cmaes":
@@ -55,61 +108,112 @@ def _sampler(name: str, space: GainSpace, keys: list[str], seed: int):
             warnings.simplefilter("ignore", FutureWarning)
             return optuna.samplers.CmaEsSampler(x0=dict(zip(keys, space.start)), sigma0=sigma0,
                                                 seed=seed)
-    if name == "tpe":
-        return optuna.samplers.TPESampler(seed=seed)
-    raise ValueError(f"sampler must be one of {', '.join(SAMPLERS)}; got {name!r}")
+    return optuna.samplers.TPESampler(seed=seed)
 
 
-def tune(controller: str, scenarios: list[Scenario], client, *, trials: int = 40,
-         batch: int = 2, seed: int = 0, speed: str = "rise", duration_s: float | None = 20.0,
-         sampler: str = "cmaes", progress=None) -> TuneResult:
-    """Searches ``controller``'s gains with a seeded Optuna sampler (CMA-ES from the box's
-    start point, or TPE), ``batch`` trials at a time (one Dask task per trial and scenario)."""
+def _check_installed(sampler: str):
+    if sampler not in SAMPLERS:
+        raise ValueError(f"sampler must be one of {', '.join(SAMPLERS)}; got {sampler!r}")
+    if sampler == "compass":
+        return
     try:
-        import optuna
+        import optuna  # noqa: F401
         if sampler == "cmaes":
             import cmaes  # noqa: F401 (Optuna's CmaEsSampler runs on it)
     except ImportError as error:
         raise ValueError(f"tune needs {error.name}: pip install 'satrise-drake[studies]'") from None
+
+
+class _Trials:
+    """Evaluates points of the gain space on the cluster (one task per point and scenario)
+    and keeps the history of the trials that count."""
+
+    def __init__(self, controller, scenarios, space, client, duration_s, progress, total):
+        self.controller, self.scenarios, self.space = controller, scenarios, space
+        self.client, self.duration_s, self.progress, self.total = (client, duration_s, progress,
+                                                                   total)
+        self.history: list[dict] = []
+
+    def records(self, points) -> list[dict]:
+        tasks = [Task(_with_gains(s, self.space, self.space.gains(x), self.duration_s),
+                      self.controller, {"point": j, "scenario": s.name})
+                 for j, x in enumerate(points) for s in self.scenarios]
+        rows = run_tasks(self.client, tasks)
+        n = len(self.scenarios)
+        return [self._record(x, rows[j * n:(j + 1) * n]) for j, x in enumerate(points)]
+
+    def _record(self, x, mine) -> dict:
+        feasible = all(r["status"] == "ok" and r["within_limits"]
+                       and math.isfinite(r["rms_error_sum_deg"]) for r in mine)
+        value = sum(r["rms_error_sum_deg"] for r in mine) if feasible else PENALTY
+        record = {"trial": None, "value": value, "feasible": feasible,
+                  "message": "; ".join(r["message"] for r in mine if r["message"])}
+        record.update({name: float(v) for name, v in zip(self.space.names, x)})
+        for name, values in dataclasses.asdict(self.space.gains(x)).items():
+            if name not in ("theta_lower", "theta_upper"):
+                record.update({f"{name}[{i}]": float(v) for i, v in enumerate(values)})
+        for r in mine:
+            for i in range(len(self.scenarios[0].initial_position_deg)):
+                record[f"{r['scenario']}: rms_error_deg[{i}]"] = r[f"rms_error_deg[{i}]"]
+        return record
+
+    def keep(self, record: dict):
+        record["trial"] = len(self.history)
+        self.history.append(record)
+        if self.progress:
+            self.progress(len(self.history), self.total)
+
+
+def _run_compass(trials: _Trials, space: GainSpace, count: int, batch: int):
+    pending: dict[bytes, dict] = {}
+
+    def evaluate(points):
+        records = trials.records(points)
+        for x, record in zip(points, records):
+            pending[x.tobytes()] = record
+        return [r["value"] for r in records]
+
+    compass_search(evaluate, space.start, space.lower, space.upper, evaluations=count,
+                   batch=batch, on_try=lambda x, _: trials.keep(dict(pending[x.tobytes()])))
+
+
+def _run_optuna(trials: _Trials, space: GainSpace, sampler: str, count: int, batch: int,
+                seed: int):
+    import optuna
+
+    keys = [f"x{i}" for i in range(len(space.names))]
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(direction="minimize",
+                                sampler=_optuna_sampler(sampler, space, keys, seed))
+    if sampler == "tpe":
+        study.enqueue_trial(dict(zip(keys, space.start)))
+    while len(trials.history) < count:
+        asked = [study.ask() for _ in range(min(batch, count - len(trials.history)))]
+        points = [np.array([t.suggest_float(k, lo, hi) for k, lo, hi
+                            in zip(keys, space.lower, space.upper)]) for t in asked]
+        for trial, record in zip(asked, trials.records(points)):
+            study.tell(trial, record["value"])
+            trials.keep(record)
+
+
+def tune(controller: str, scenarios: list[Scenario], client, *, trials: int = 60,
+         batch: int = 2, seed: int = 0, speed: str = "rise", duration_s: float | None = 20.0,
+         sampler: str = "compass", progress=None) -> TuneResult:
+    """Searches ``controller``'s gains with ``sampler`` (``SAMPLERS``) from the box's start
+    point, at most ``trials`` trials, ``batch`` at a time (the compass search: at most two at
+    a time, its path independent of ``batch``; the Optuna samplers: seeded by ``seed``)."""
+    _check_installed(sampler)
     if trials < 1:
         raise ValueError(f"trials must be >= 1; got {trials}")
     if not scenarios:
         raise ValueError("tune needs at least one scenario")
     space = gain_space(scenarios[0], controller, speed)
-    keys = [f"x{i}" for i in range(len(space.names))]
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = optuna.create_study(direction="minimize", sampler=_sampler(sampler, space, keys, seed))
-    if sampler == "tpe":
-        study.enqueue_trial(dict(zip(keys, space.start)))
-    history = []
-    while len(history) < trials:
-        asked = [study.ask() for _ in range(min(batch, trials - len(history)))]
-        points = [np.array([t.suggest_float(k, lo, hi) for k, lo, hi
-                            in zip(keys, space.lower, space.upper)]) for t in asked]
-        tasks = [Task(_with_gains(s, space, space.gains(x), duration_s), controller,
-                      {"trial": t.number, "scenario": s.name})
-                 for t, x in zip(asked, points) for s in scenarios]
-        rows = run_tasks(client, tasks)
-        for j, (trial, x) in enumerate(zip(asked, points)):
-            mine = rows[j * len(scenarios):(j + 1) * len(scenarios)]
-            feasible = all(r["status"] == "ok" and r["within_limits"]
-                           and math.isfinite(r["rms_error_sum_deg"]) for r in mine)
-            value = sum(r["rms_error_sum_deg"] for r in mine) if feasible else PENALTY
-            study.tell(trial, value)
-            gains = dataclasses.asdict(space.gains(x))
-            record = {"trial": trial.number, "value": value, "feasible": feasible,
-                      "message": "; ".join(r["message"] for r in mine if r["message"])}
-            record.update({name: float(v) for name, v in zip(space.names, x)})
-            for name, values in gains.items():
-                if name in ("theta_lower", "theta_upper"):
-                    continue
-                record.update({f"{name}[{i}]": float(v) for i, v in enumerate(values)})
-            for r in mine:
-                for i in range(len(scenarios[0].initial_position_deg)):
-                    record[f"{r['scenario']}: rms_error_deg[{i}]"] = r[f"rms_error_deg[{i}]"]
-            history.append(record)
-            if progress:
-                progress(len(history), trials)
+    evaluated = _Trials(controller, scenarios, space, client, duration_s, progress, trials)
+    if sampler == "compass":
+        _run_compass(evaluated, space, trials, batch)
+    else:
+        _run_optuna(evaluated, space, sampler, trials, batch, seed)
+    history = evaluated.history
     best = min(history, key=lambda r: r["value"])
     x_best = np.array([best[name] for name in space.names])
     return TuneResult(controller, space.field, space, space.gains(x_best), best["value"], history)
