@@ -46,10 +46,10 @@ simulation:
   max_step_s: 2.0e-3
   switch_resolution_s: 1.0e-4
   log_period_s: 1.0e-3
-# The baselines' fair gains on this friction, found by examples/tune_baselines.py (run on this
-# scenario when it was the default): the lowest steady-state RMS error with each joint's
-# linearised loop no faster than the saturated RISE law's with the paper's gains (45.3 and
-# 26.8 rad/s); see README, "Fair gains".
+# The baselines' fair gains on this friction, found by `satrise-drake tune --controller NAME
+# --scenario paper-experiment-sharp-friction`: the lowest steady-state RMS error with each
+# joint's linearised loop no faster than the saturated RISE law's with the paper's gains (45.3
+# and 26.8 rad/s); see README, "Fair gains".
 pid_antiwindup:
   # poles (s + w)^3, w = 45.26 and 26.84 rad/s
   kp: [5894.01, 174.288]

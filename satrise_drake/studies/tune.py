@@ -129,9 +129,13 @@ class _Trials:
     and keeps the history of the trials that count."""
 
     def __init__(self, controller, scenarios, space, client, duration_s, progress, total):
-        self.controller, self.scenarios, self.space = controller, scenarios, space
-        self.client, self.duration_s, self.progress, self.total = (client, duration_s, progress,
-                                                                   total)
+        self.controller = controller
+        self.scenarios = scenarios
+        self.space = space
+        self.client = client
+        self.duration_s = duration_s
+        self.progress = progress
+        self.total = total
         self.history: list[dict] = []
 
     def records(self, points) -> list[dict]:
