@@ -27,9 +27,9 @@ class TrackingLaw(LeafSystem):
     """Base of the tracking controllers: ``estimated_state``, ``desired_state`` in,
     ``control`` out, continuous or sampled (see the module docstring)."""
 
-    # Whether ``_law_control`` reads the inputs; a law whose output is a function of its
-    # state alone sets this False (and narrows ``_continuous_control_prerequisites``), so that
-    # evaluating ``control`` does not evaluate the diagram upstream of the inputs.
+    # Whether ``_law_control`` reads the inputs; a continuous law whose output is a function
+    # of its continuous state alone sets this False, so that evaluating ``control`` depends on
+    # that state only and does not evaluate the diagram upstream of the inputs.
     _CONTROL_READS_INPUTS = True
 
     def __init__(self, num_joints: int, x0, *, period: float = 0.0, extra_inputs=()):
@@ -47,7 +47,9 @@ class TrackingLaw(LeafSystem):
                               for name, size in extra_inputs}
         if period == 0.0:
             self.DeclareContinuousState(BasicVector(x0))
-            control_prerequisites = self._continuous_control_prerequisites()
+            control_prerequisites = (
+                {self.all_state_ticket(), self.all_input_ports_ticket()}
+                if self._CONTROL_READS_INPUTS else {self.xc_ticket()})
         else:
             self._x_index = self.DeclareDiscreteState(x0)
             self._f_index = self.DeclareDiscreteState(np.zeros(self._m))
@@ -72,8 +74,6 @@ class TrackingLaw(LeafSystem):
         """Projects a sampled update back into the state's box (default: no box)."""
         return x
 
-    def _continuous_control_prerequisites(self) -> set:
-        return {self.all_state_ticket(), self.all_input_ports_ticket()}
 
     def _on_sample(self, context: Context, state: State, inputs: dict, x_new: np.ndarray) -> None:
         """Called at each sample after the update (e.g. to count sign changes)."""

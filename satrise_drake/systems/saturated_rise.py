@@ -90,9 +90,9 @@ class SaturatedRiseController(TrackingLaw):
         bounds = np.array([self._projection.e_f_bound] * n + [self._projection.v_bound] * n)
         # Box on the integrated state, in the integrator's coordinates.
         self._state_bound = np.tanh(bounds) if self._tanh_coordinates else bounds
+        self._lower_bound = -self._state_bound
         x0 = self._to_state(self._initial_vector("initial_e_f", initial_e_f),
                             self._initial_vector("initial_v", initial_v))
-        self._lower_bound = -self._state_bound
         TrackingLaw.__init__(self, n, x0, period=period)
 
         self._sign_index = self.DeclareDiscreteState(np.ones(n))
@@ -174,11 +174,11 @@ class SaturatedRiseController(TrackingLaw):
         x = np.concatenate([e_f, v])
         if self._tanh_coordinates:
             x = np.tanh(x)
-        return np.clip(x, -self._state_bound, self._state_bound)
+        return self._clamp(x)
 
     def _saturated_states(self, x: np.ndarray) -> np.ndarray:
         """``[Tanh(e_f), Tanh(v)]`` from the integrated state, clamped to the box."""
-        x = np.minimum(np.maximum(x, self._lower_bound), self._state_bound)
+        x = self._clamp(x)
         return x if self._tanh_coordinates else np.tanh(x)
 
     def _errors(self, inputs: dict, tanh_e_f: np.ndarray):
@@ -202,11 +202,9 @@ class SaturatedRiseController(TrackingLaw):
         """u = gamma1 Tanh(v), eq. (11)."""
         return self._gamma1 * self._saturated_states(x)[self._n:]
 
-    def _continuous_control_prerequisites(self) -> set:
-        return {self.xc_ticket()}
-
     def _clamp(self, x: np.ndarray) -> np.ndarray:
-        return np.clip(x, -self._state_bound, self._state_bound)
+        """``x`` clamped to the state box (also the sampled update's projection)."""
+        return np.minimum(np.maximum(x, self._lower_bound), self._state_bound)
 
     def _CalcSignals(self, context: Context, output: BasicVector) -> None:
         n = self._n
@@ -240,7 +238,7 @@ class SaturatedRiseController(TrackingLaw):
             # The Cosh^2 factor at the clamped state: a step that overshot the box must not
             # overflow. Unbounded (the literal law) it does overflow: that is its point.
             with np.errstate(over="ignore", invalid="ignore"):
-                xdot = np.cosh(np.clip(x, -self._state_bound, self._state_bound)) ** 2 * xdot
+                xdot = np.cosh(self._clamp(x)) ** 2 * xdot
         return project_derivative(x, xdot, self._lower_bound, self._state_bound)
 
     # ----- the sign mode ---------------------------------------------------------------
