@@ -158,8 +158,9 @@ def _parser() -> argparse.ArgumentParser:
     tun.add_argument("--out", required=True, metavar="DIR", help="output folder")
     tun.add_argument("--trials", type=_positive_int, default=60, help="trials (default 60)")
     tun.add_argument("--duration", type=_positive_float, default=20.0, metavar="S",
-                     help="simulated time per trial [s] (default 20; steady state from the "
-                          "scenario's steady_state_from_s)")
+                     help="simulated time per trial [s] (default 20)")
+    tun.add_argument("--steady-from", type=float, metavar="S",
+                     help="steady state from this time [s] (default: the scenario's, 10)")
     tun.add_argument("--seed", type=int, default=0,
                      help="seed of the Optuna samplers (default 0; the compass search has none)")
     tun.add_argument("--speed", choices=("rise", "hardware"), default="rise",
@@ -205,8 +206,6 @@ def _scenario_with_gains(name: str, gains_file: str | None):
 def _sweep(args) -> int:
     import time
 
-    import numpy as np
-
     from satrise_drake.outputs.study import write_sweep
     from satrise_drake.studies.cluster import dask_client
     from satrise_drake.studies.sweep import check_sweep_config, load_sweep_config, run_sweep
@@ -218,8 +217,7 @@ def _sweep(args) -> int:
         workers = len(client.scheduler_info()["workers"])
         rows = run_sweep(config, client, None if args.quiet else RunCounter())
     wall = time.perf_counter() - start
-    limits = np.asarray(base.torque_limits_nm) * base.actuator_limit_scale
-    table = write_sweep(rows, config, limits, args.out, wall, workers)
+    table = write_sweep(rows, config, base.actuator_limits_nm, args.out, wall, workers)
     bad = [r for r in rows if r["status"] != "ok"]
     print(f"{PROG}: {len(rows)} runs in {wall:.0f} s on {workers} workers "
           f"({60 * len(rows) / wall:.1f} per minute); {len(bad)} did not finish; wrote {table} "
@@ -237,7 +235,7 @@ def _tune(args) -> int:
         workers = len(client.scheduler_info()["workers"])
         result = tune(args.controller, scenarios, client, trials=args.trials, batch=workers,
                       seed=args.seed, speed=args.speed, duration_s=args.duration,
-                      sampler=args.sampler,
+                      steady_state_from_s=args.steady_from, sampler=args.sampler,
                       progress=None if args.quiet else RunCounter("trials"))
     path = write_tune(result, args.out)
     print(f"{PROG}: best of {len(result.trials)} trials: summed steady-state RMS error "

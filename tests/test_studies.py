@@ -185,7 +185,8 @@ def test_compass_tune_is_the_same_one_or_two_trials_at_a_time(client):
 def test_tune_writes_a_gains_file_that_simulate_and_compare_accept(tmp_path, capsys):
     out = tmp_path / "tune"
     code, err = _cli(capsys, ["tune", "--controller", "pid-antiwindup", "--trials", "3",
-                            "--duration", "0.6", "--workers", "2", "--out", str(out), "--quiet"])
+                            "--duration", "0.6", "--workers", "2", "--out", str(out), "--quiet",
+                            "--steady-from", "0.3"])
     assert code == 0, err
     gains = load_gains_file(str(out / "gains.yaml"))
     assert set(gains) == {"pid_antiwindup"} and len(gains["pid_antiwindup"]["kp"]) == 2
@@ -203,6 +204,14 @@ def test_tune_writes_a_gains_file_that_simulate_and_compare_accept(tmp_path, cap
     bad.write_text("pid: {kp: [1, 2]}\n")
     code, err = _cli(capsys, ["simulate", "--gains", str(bad), "--out", str(tmp_path / "y")])
     assert code == 2 and "unknown field 'pid'" in err
+
+
+def test_tune_refuses_runs_that_end_before_their_steady_state(tmp_path, capsys):
+    code, err = _cli(capsys, ["tune", "--controller", "pid-antiwindup", "--trials", "2",
+                              "--duration", "0.6", "--workers", "1",
+                              "--out", str(tmp_path / "t"), "--quiet"])
+    assert code == 2 and "steady state starts at 10 s, not within the 0.6 s runs" in err
+    assert not (tmp_path / "t").exists()
 
 
 def test_region_command_maps_a_small_grid(tmp_path, capsys):

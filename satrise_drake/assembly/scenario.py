@@ -178,6 +178,31 @@ class Scenario:
     def replace(self, **changes) -> "Scenario":
         return dataclasses.replace(self, **changes)
 
+    @property
+    def actuator_limits_nm(self) -> np.ndarray:
+        """What the actuators deliver: ``torque_limits_nm * actuator_limit_scale``."""
+        return np.asarray(self.torque_limits_nm, dtype=float) * self.actuator_limit_scale
+
+    def with_run_window(self, duration_s: float | None = None,
+                        steady_state_from_s: float | None = None) -> "Scenario":
+        """A copy with the given run length and steady-state start (None: keep), checked to
+        leave a steady state inside the run (a study's figure of merit is taken there).
+
+        Raises:
+            ValueError: one line, if the steady state starts at or after the end.
+        """
+        s = copy.deepcopy(self)
+        if duration_s:
+            s.duration_s = float(duration_s)
+        if steady_state_from_s is not None:
+            s.steady_state_from_s = float(steady_state_from_s)
+        if not s.steady_state_from_s >= 0:
+            raise ValueError(f"the steady state must start at >= 0 s; got {s.steady_state_from_s:g}")
+        if not s.steady_state_from_s < s.duration_s:
+            raise ValueError(f"the steady state starts at {s.steady_state_from_s:g} s, not "
+                             f"within the {s.duration_s:g} s runs (set the steady-state start)")
+        return s
+
 
 def shipped_scenarios() -> dict[str, str]:
     """Names and paths of the scenario files shipped in ``models/`` (``*.cases.yaml`` are

@@ -14,6 +14,12 @@ def steady_state_mask(t: np.ndarray, start_s: float) -> np.ndarray:
     return mask
 
 
+def within_limits(max_abs_torque, limits) -> bool:
+    """Whether every joint's largest torque is within its limit (to rounding)."""
+    return bool(np.all(np.asarray(max_abs_torque, dtype=float)
+                       <= np.asarray(limits, dtype=float) + 1e-9))
+
+
 def rms(x: np.ndarray, axis: int = -1) -> np.ndarray:
     """Root mean square along ``axis`` (uniform samples)."""
     return np.sqrt(np.mean(np.square(x), axis=axis))

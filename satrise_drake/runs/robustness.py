@@ -14,6 +14,7 @@ from satrise_drake.assembly.scenario import (
     read_yaml_file,
 )
 from satrise_drake.runs.compare import PAPER_ORDER
+from satrise_drake.runs.metrics import within_limits
 from satrise_drake.runs.run import Run
 from satrise_drake.runs.simulate import simulate
 
@@ -76,12 +77,10 @@ class CaseResult:
 
     @property
     def actuator_limits(self) -> np.ndarray:
-        s = self.case.scenario
-        return np.asarray(s.torque_limits_nm) * s.actuator_limit_scale
+        return self.case.scenario.actuator_limits_nm
 
     def within_limits(self, name: str) -> bool:
-        return bool(np.all(np.array(self.runs[name].summary.max_abs_torque_nm)
-                           <= self.actuator_limits + 1e-9))
+        return within_limits(self.runs[name].summary.max_abs_torque_nm, self.actuator_limits)
 
     def best(self) -> str | None:
         """The controller with the lowest summed steady-state RMS error, if any has one."""

@@ -69,7 +69,7 @@ def build_experiment(scenario: Scenario, controller: str = "saturated-rise") -> 
         sensors=sensors,
         control_period_s=scenario.control_period_s,
         disturbance=make_disturbance(scenario),
-        actuator_limits=list(np.asarray(scenario.torque_limits_nm) * scenario.actuator_limit_scale),
+        actuator_limits=list(scenario.actuator_limits_nm),
         inertia_scale=scenario.controller_inertia_scale,
         log_period_s=scenario.simulation.log_period_s,
     )

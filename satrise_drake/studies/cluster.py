@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from satrise_drake.assembly.scenario import Scenario
+from satrise_drake.runs.metrics import within_limits
 
 # Diagrams a worker process keeps (least recently used dropped first).
 RUNNER_CACHE_SIZE = 6
@@ -79,7 +80,6 @@ def run_task(task: Task) -> dict:
 def _figures(summary, scenario: Scenario) -> dict:
     """Summary figures as flat columns ``name[i]``."""
     n = len(scenario.initial_position_deg)
-    limits = np.asarray(scenario.torque_limits_nm) * scenario.actuator_limit_scale
     out = {}
     for name in ("rms_error_deg", "rms_torque_nm", "max_abs_torque_nm", "final_abs_error_deg"):
         values = getattr(summary, name) if summary is not None else [math.nan] * n
@@ -87,8 +87,8 @@ def _figures(summary, scenario: Scenario) -> dict:
             out[f"{name}[{i}]"] = math.nan if v is None else float(v)
     errors = [out[f"rms_error_deg[{i}]"] for i in range(n)]
     out["rms_error_sum_deg"] = float(np.sum(errors))
-    torques = np.array([out[f"max_abs_torque_nm[{i}]"] for i in range(n)])
-    out["within_limits"] = bool(summary is not None and np.all(torques <= limits + 1e-9))
+    out["within_limits"] = summary is not None and within_limits(summary.max_abs_torque_nm,
+                                                                 scenario.actuator_limits_nm)
     return out
 
 

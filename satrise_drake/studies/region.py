@@ -31,14 +31,7 @@ def region_tasks(scenario: Scenario, controller: str, offsets_deg: np.ndarray,
     if len(scenario.initial_position_deg) != 2:
         raise ValueError("the region map is drawn for two joints")
     q_d0 = np.degrees(DesiredTrajectory(scenario.trajectory).state(0.0)[:2])
-    base = copy.deepcopy(scenario)
-    if duration_s:
-        base.duration_s = duration_s
-    if steady_state_from_s is not None:
-        base.steady_state_from_s = steady_state_from_s
-    if not base.steady_state_from_s < base.duration_s:
-        raise ValueError(f"the steady state starts at {base.steady_state_from_s:g} s, not "
-                         f"within the {base.duration_s:g} s runs (set --steady-from)")
+    base = scenario.with_run_window(duration_s, steady_state_from_s)
     if switch_resolution_s:
         base.simulation.switch_resolution_s = switch_resolution_s
     validate_scenario(base)

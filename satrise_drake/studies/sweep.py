@@ -72,10 +72,9 @@ def check_sweep_config(config: SweepConfig) -> Scenario:
         raise ValueError(f"sweep 'samples' must be >= 1; got {config.samples}")
     if config.duration_s < 0:
         raise ValueError(f"sweep 'duration_s' must be > 0 (or 0 for the base's); got {config.duration_s}")
-    if config.duration_s:
-        base.duration_s = config.duration_s
-    if config.steady_state_from_s >= 0:
-        base.steady_state_from_s = config.steady_state_from_s
+    base = base.with_run_window(config.duration_s or None,
+                                config.steady_state_from_s
+                                if config.steady_state_from_s >= 0 else None)
     paths = [p.path for p in config.parameters]
     duplicates = {p for p in paths if paths.count(p) > 1}
     if duplicates:

@@ -30,19 +30,24 @@ SAMPLERS = ("compass", "cmaes", "tpe")
 
 @dataclass
 class TuneResult:
-    controller: str
-    field: str  # the scenario field the gains belong to
     space: GainSpace
     best_gains: object
     best_value: float
     trials: list[dict] = field(default_factory=list)
 
+    @property
+    def controller(self) -> str:
+        return self.space.controller
 
-def _with_gains(scenario: Scenario, space: GainSpace, gains, duration_s: float | None) -> Scenario:
+    @property
+    def field(self) -> str:
+        """The scenario field the gains belong to."""
+        return self.space.field
+
+
+def _with_gains(scenario: Scenario, space: GainSpace, gains) -> Scenario:
     s = copy.deepcopy(scenario)
     setattr(s, space.field, gains)
-    if duration_s:
-        s.duration_s = duration_s
     return s
 
 
@@ -128,32 +133,33 @@ class _Trials:
     """Evaluates points of the gain space on the cluster (one task per point and scenario)
     and keeps the history of the trials that count."""
 
-    def __init__(self, controller, scenarios, space, client, duration_s, progress, total):
+    def __init__(self, controller, scenarios, space, client, progress, total):
         self.controller = controller
         self.scenarios = scenarios
         self.space = space
         self.client = client
-        self.duration_s = duration_s
         self.progress = progress
         self.total = total
         self.history: list[dict] = []
 
     def records(self, points) -> list[dict]:
-        tasks = [Task(_with_gains(s, self.space, self.space.gains(x), self.duration_s),
-                      self.controller, {"point": j, "scenario": s.name})
-                 for j, x in enumerate(points) for s in self.scenarios]
+        gains = [self.space.gains(x) for x in points]
+        tasks = [Task(_with_gains(s, self.space, g), self.controller,
+                      {"point": j, "scenario": s.name})
+                 for j, g in enumerate(gains) for s in self.scenarios]
         rows = run_tasks(self.client, tasks)
         n = len(self.scenarios)
-        return [self._record(x, rows[j * n:(j + 1) * n]) for j, x in enumerate(points)]
+        return [self._record(x, g, rows[j * n:(j + 1) * n])
+                for j, (x, g) in enumerate(zip(points, gains))]
 
-    def _record(self, x, mine) -> dict:
+    def _record(self, x, gains, mine) -> dict:
         feasible = all(r["status"] == "ok" and r["within_limits"]
                        and math.isfinite(r["rms_error_sum_deg"]) for r in mine)
         value = sum(r["rms_error_sum_deg"] for r in mine) if feasible else PENALTY
         record = {"trial": None, "value": value, "feasible": feasible,
                   "message": "; ".join(r["message"] for r in mine if r["message"])}
         record.update({name: float(v) for name, v in zip(self.space.names, x)})
-        for name, values in dataclasses.asdict(self.space.gains(x)).items():
+        for name, values in dataclasses.asdict(gains).items():
             if name not in ("theta_lower", "theta_upper"):
                 record.update({f"{name}[{i}]": float(v) for i, v in enumerate(values)})
         for r in mine:
@@ -202,17 +208,21 @@ def _run_optuna(trials: _Trials, space: GainSpace, sampler: str, count: int, bat
 
 def tune(controller: str, scenarios: list[Scenario], client, *, trials: int = 60,
          batch: int = 2, seed: int = 0, speed: str = "rise", duration_s: float | None = 20.0,
-         sampler: str = "compass", progress=None) -> TuneResult:
+         steady_state_from_s: float | None = None, sampler: str = "compass",
+         progress=None) -> TuneResult:
     """Searches ``controller``'s gains with ``sampler`` (``SAMPLERS``) from the box's start
     point, at most ``trials`` trials, ``batch`` at a time (the compass search: at most two at
-    a time, its path independent of ``batch``; the Optuna samplers: seeded by ``seed``)."""
+    a time, its path independent of ``batch``; the Optuna samplers: seeded by ``seed``).
+    Each trial runs ``duration_s`` (None: the scenario's) and is scored from
+    ``steady_state_from_s`` (None: the scenario's)."""
     _check_installed(sampler)
     if trials < 1:
         raise ValueError(f"trials must be >= 1; got {trials}")
     if not scenarios:
         raise ValueError("tune needs at least one scenario")
-    space = gain_space(scenarios[0], controller, speed)
-    evaluated = _Trials(controller, scenarios, space, client, duration_s, progress, trials)
+    space = gain_space(scenarios[0], controller, speed)  # its bounds: the scenario's length
+    scenarios = [s.with_run_window(duration_s, steady_state_from_s) for s in scenarios]
+    evaluated = _Trials(controller, scenarios, space, client, progress, trials)
     if sampler == "compass":
         _run_compass(evaluated, space, trials, batch)
     else:
@@ -220,7 +230,7 @@ def tune(controller: str, scenarios: list[Scenario], client, *, trials: int = 60
     history = evaluated.history
     best = min(history, key=lambda r: r["value"])
     x_best = np.array([best[name] for name in space.names])
-    return TuneResult(controller, space.field, space, space.gains(x_best), best["value"], history)
+    return TuneResult(space, space.gains(x_best), best["value"], history)
 
 
 def gains_document(result: TuneResult) -> dict:
