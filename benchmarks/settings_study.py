@@ -2,12 +2,13 @@
 
 For each (integrator, accuracy, switch resolution) of the grid, runs the paper scenario
 (saturated RISE, witness form) and measures its wall time, steps and the largest deviation of
-e1 from the stored continuous reference of the benchmark (``reference-continuous.npz``, made
-by ``python -m satrise_drake.bench`` if missing). Writes ``settings.md`` beside this file.
+e1 from the stored continuous reference of the benchmark (``reference-continuous.npz``;
+computed and stored first, as the benchmark does, if missing or made for other settings).
+Writes ``settings.md`` to ``--out`` (default: beside this file).
 The scenario's defaults (``simulation:`` in ``models/paper-experiment.yaml``) were chosen
 from this table; README, "Performance".
 
-    python benchmarks/settings_study.py [--duration 30]
+    python benchmarks/settings_study.py [--out DIR]
 """
 
 from __future__ import annotations

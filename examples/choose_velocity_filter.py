@@ -24,6 +24,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from satrise_drake.assembly import load_scenario
+from satrise_drake.runs.metrics import rms, steady_state_mask
 from satrise_drake.runs.simulate import make_sensors
 from satrise_drake.systems import DesiredTrajectory
 
@@ -50,7 +51,7 @@ def velocity_error(scenario, cutoff_hz: float, seed: int) -> float:
     context = simulator.get_context()
     t = measured.FindLog(context).sample_times()
     error = (measured.FindLog(context).data()[n:] - truth.FindLog(context).data()[n:]).T
-    return float(np.sqrt(np.mean(error[t >= scenario.steady_state_from_s] ** 2)))
+    return float(rms(error[steady_state_mask(t, scenario.steady_state_from_s)], axis=None))
 
 
 def main() -> None:

@@ -10,49 +10,48 @@ import sys
 
 from satrise_drake.assembly.controllers import CONTROLLERS
 from satrise_drake.assembly.scenario import DEFAULT_SCENARIO, load_scenario, shipped_scenarios
+from satrise_drake.studies.gain_space import SEARCHABLE, SPEEDS
 from satrise_drake.studies.tune import SAMPLERS
 
 PROG = "satrise-drake"
 
 
-class ProgressBar:
-    """A one-line bar of simulated time on a terminal's stderr; silent elsewhere."""
+class _TerminalBar:
+    """A one-line bar on a terminal's stderr; silent elsewhere."""
 
     def __init__(self, stream=sys.stderr, width: int = 30):
         self._stream = stream
         self._width = width
         self._enabled = hasattr(stream, "isatty") and stream.isatty()
 
-    def __call__(self, t: float, duration: float) -> None:
+    def _draw(self, fraction: float, text: str) -> None:
         if not self._enabled:
             return
-        frac = min(1.0, t / duration)
-        filled = round(frac * self._width)
-        self._stream.write(f"\r[{'#' * filled}{'.' * (self._width - filled)}] "
-                           f"{t:7.2f} / {duration:.2f} s simulated")
-        if frac >= 1.0:
+        fraction = min(1.0, fraction)
+        filled = round(fraction * self._width)
+        self._stream.write(f"\r[{'#' * filled}{'.' * (self._width - filled)}] {text}")
+        if fraction >= 1.0:
             self._stream.write("\n")
         self._stream.flush()
 
 
-class RunCounter:
-    """A one-line bar of finished runs on a terminal's stderr; silent elsewhere."""
+class ProgressBar(_TerminalBar):
+    """Simulated time: ``progress(t, duration)``."""
+
+    def __call__(self, t: float, duration: float) -> None:
+        self._draw(t / duration, f"{t:7.2f} / {duration:.2f} s simulated")
+
+
+class RunCounter(_TerminalBar):
+    """Finished runs: ``progress(done, total)``."""
 
     def __init__(self, what: str = "runs", stream=sys.stderr, width: int = 30):
+        super().__init__(stream, width)
         self._what = what
-        self._stream = stream
-        self._width = width
-        self._enabled = hasattr(stream, "isatty") and stream.isatty()
 
     def __call__(self, done: int, total: int) -> None:
-        if not self._enabled or total == 0:
-            return
-        filled = round(done / total * self._width)
-        self._stream.write(f"\r[{'#' * filled}{'.' * (self._width - filled)}] "
-                           f"{done} / {total} {self._what}")
-        if done >= total:
-            self._stream.write("\n")
-        self._stream.flush()
+        if total:
+            self._draw(done / total, f"{done} / {total} {self._what}")
 
 
 def _positive_int(text: str) -> int:
@@ -152,7 +151,7 @@ def _parser() -> argparse.ArgumentParser:
     cluster_options(swp)
 
     tun = commands.add_parser("tune", help="a baseline's gains by a seeded search, trials on Dask")
-    tun.add_argument("--controller", required=True, choices=("pid-antiwindup", "adaptive-bounded"))
+    tun.add_argument("--controller", required=True, choices=SEARCHABLE)
     tun.add_argument("--scenario", nargs="+", default=[DEFAULT_SCENARIO], metavar="NAME_OR_FILE",
                      help="one or more scenarios; the objective sums over them")
     tun.add_argument("--out", required=True, metavar="DIR", help="output folder")
@@ -163,7 +162,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="steady state from this time [s] (default: the scenario's, 10)")
     tun.add_argument("--seed", type=int, default=0,
                      help="seed of the Optuna samplers (default 0; the compass search has none)")
-    tun.add_argument("--speed", choices=("rise", "hardware"), default="rise",
+    tun.add_argument("--speed", choices=SPEEDS, default="rise",
                      help="loop-speed bound: the saturated RISE law's (default) or 1 kHz's")
     tun.add_argument("--sampler", choices=SAMPLERS, default="compass",
                      help="compass search (default; deterministic, two trials at a time: it "
@@ -215,7 +214,7 @@ def _sweep(args) -> int:
     start = time.perf_counter()
     with dask_client(args.scheduler, args.workers) as client:
         workers = len(client.scheduler_info()["workers"])
-        rows = run_sweep(config, client, None if args.quiet else RunCounter())
+        rows = run_sweep(config, client, None if args.quiet else RunCounter(), base=base)
     wall = time.perf_counter() - start
     table = write_sweep(rows, config, base.actuator_limits_nm, args.out, wall, workers)
     bad = [r for r in rows if r["status"] != "ok"]
@@ -246,7 +245,7 @@ def _tune(args) -> int:
 def _region(args) -> int:
     from satrise_drake.outputs.study import write_region
     from satrise_drake.studies.cluster import dask_client
-    from satrise_drake.studies.region import region
+    from satrise_drake.studies.region import initial_offset_deg, region
 
     scenario = load_scenario(args.scenario)
     with dask_client(args.scheduler, args.workers) as client:
@@ -257,7 +256,7 @@ def _region(args) -> int:
                       progress=None if args.quiet else RunCounter())
     steady = scenario.steady_state_from_s if args.steady_from is None else args.steady_from
     path = write_region(rows, args.controller, scenario.name, args.threshold_deg, steady,
-                        args.out)
+                        args.out, initial_offset_deg(scenario))
     print(f"{PROG}: {sum(r['converged'] for r in rows)} of {len(rows)} initial offsets "
           f"converge; wrote {path}", file=sys.stderr)
     return 0

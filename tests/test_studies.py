@@ -66,7 +66,8 @@ def test_apply_value_sets_scales_and_names_bad_paths():
     apply_value(s, "payload.mass_kg", 0.3)
     assert s.payload.mass_kg == 0.3
     for path, message in (("friction.nope", "no field 'nope'"), ("payload.link", "not a number"),
-                          ("initial_position_deg[5]", "index out of range"), ("a..b", "form")):
+                          ("initial_position_deg[5]", "index out of range"), ("a..b", "form"),
+                          ("disturbance.sine_amplitude_nm", "the list is empty")):
         with pytest.raises(ValueError, match=message):
             apply_value(s, path, 1.0)
 

@@ -9,7 +9,6 @@ so absolute times wander, ratios much less.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import sys
@@ -25,6 +24,7 @@ from satrise_drake.bench.variants import (
     reference_e1,
     variant_scenario,
 )
+from satrise_drake.outputs.files import atomic_output_dir, write_json
 
 
 def machine() -> dict:
@@ -245,10 +245,10 @@ def main(argv=None) -> int:
         "targets": targets,
         "bench_wall_time_s": time.perf_counter() - start,
     }
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
     text = markdown(results)
-    (args.out / "results.md").write_text(text)
+    with atomic_output_dir(str(args.out), final_file="results.json") as staging:
+        Path(staging, "results.md").write_text(text)
+        write_json(os.path.join(staging, "results.json"), results)
     print(text)
     return 0
 

@@ -38,7 +38,6 @@ class PeerResult:
     steps: int  # accepted steps
     derivative_evaluations: int
     sign_switches: list[int]  # sign changes of e2_i between accepted steps
-    status: str
 
 
 class PaperLoopRhs:
@@ -115,11 +114,13 @@ def run_peer(scenario: Scenario, *, rtol: float, atol: float, duration_s: float 
     solution = solve_ivp(rhs, (0.0, duration), initial_state(scenario), method=method,
                          rtol=rtol, atol=atol, dense_output=True, max_step=max_step_s)
     wall = time.perf_counter() - start
+    if not solution.success:
+        raise RuntimeError(f"the peer's solve_ivp ({method}, rtol {rtol:g}) failed at "
+                           f"t = {solution.t[-1]:.6g} s: {solution.message}")
     y = solution.sol(grid)
     e1 = np.array([rhs.errors(t, y[:, k])[0] for k, t in enumerate(grid)])
     e2_steps = np.array([rhs.errors(t, solution.y[:, k])[1] for k, t in enumerate(solution.t)])
     signs = np.sign(e2_steps)
     switches = [int(np.count_nonzero(np.diff(signs[:, i][signs[:, i] != 0]))) for i in range(2)]
     return PeerResult(t=grid, e1=e1, wall_time_s=wall, steps=len(solution.t) - 1,
-                      derivative_evaluations=int(solution.nfev), sign_switches=switches,
-                      status=solution.message)
+                      derivative_evaluations=int(solution.nfev), sign_switches=switches)

@@ -177,9 +177,9 @@ def sweep_figures(rows: list[dict], limits, folder: Path) -> None:
 
 
 def region_figure(rows: list[dict], path: Path, *, title: str, threshold_deg: float,
-                  steady_state_from_s: float, paper_offset_deg=(360.0, -180.0)) -> None:
+                  steady_state_from_s: float, marked_offset_deg) -> None:
     """The region map: one cell per initial offset, green converged, red not, grey failed;
-    the paper's initial condition marked."""
+    the scenario's own initial offset (the paper's initial condition) marked."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -199,7 +199,7 @@ def region_figure(rows: list[dict], path: Path, *, title: str, threshold_deg: fl
     fig, ax = plt.subplots(figsize=(5.2, 5))
     ax.imshow(grid, origin="lower", extent=extent, vmin=0, vmax=2,
               cmap=ListedColormap(["#4caf50", "#e53935", "#9e9e9e"]))
-    ax.plot(*paper_offset_deg, marker="*", color="k", ms=14, mfc="gold", ls="none")
+    ax.plot(*marked_offset_deg, marker="*", color="k", ms=14, mfc="gold", ls="none")
     ax.set_xlabel("q1(0) - q_d1(0) [deg]")
     ax.set_ylabel("q2(0) - q_d2(0) [deg]")
     ticks = np.arange(-720, 721, 360) if offsets[-1] >= 720 else offsets
@@ -212,7 +212,7 @@ def region_figure(rows: list[dict], path: Path, *, title: str, threshold_deg: fl
                        Patch(color="#e53935", label="not converged"),
                        Patch(color="#9e9e9e", label="failed"),
                        plt.Line2D([], [], marker="*", color="k", mfc="gold", ls="none", ms=10,
-                                  label="the paper's initial condition")],
+                                  label="the scenario's initial condition")],
               loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -220,7 +220,7 @@ def region_figure(rows: list[dict], path: Path, *, title: str, threshold_deg: fl
 
 
 def region_markdown(rows: list[dict], controller: str, scenario_name: str, threshold_deg: float,
-                    steady_state_from_s: float, table: Path) -> str:
+                    steady_state_from_s: float, table: Path, marked_offset_deg) -> str:
     offsets = sorted({r["offset_deg[0]"] for r in rows})
     by_cell = {(r["offset_deg[0]"], r["offset_deg[1]"]): r for r in rows}
     lines = [f"# Region of attraction: {_label(controller)}, scenario `{scenario_name}`", "",
@@ -228,8 +228,8 @@ def region_markdown(rows: list[dict], controller: str, scenario_name: str, thres
               f"converged: {sum(r['converged'] for r in rows)} (every joint's RMS error over "
               f"t >= {steady_state_from_s:g} s below {threshold_deg:g} deg: converged by then); "
               f"table `{table.name}`. Rows: joint 2's "
-              "offset, columns: joint 1's; `+` converged, `-` not, `x` failed; the paper's "
-              "initial condition is (360, -180)."), "",
+              "offset, columns: joint 1's; `+` converged, `-` not, `x` failed; the scenario's "
+              f"initial offset is ({', '.join(f'{o:g}' for o in marked_offset_deg)})."), "",
              "| q2 \\ q1 [deg] | " + " | ".join(f"{o:g}" for o in offsets) + " |",
              "|---" * (len(offsets) + 1) + "|"]
     for o2 in reversed(offsets):
@@ -300,14 +300,16 @@ def write_tune(result, out_dir: str) -> Path:
 
 
 def write_region(rows, controller, scenario_name, threshold_deg, steady_state_from_s,
-                 out_dir: str) -> Path:
-    """``region.parquet`` (or ``.csv``), ``region.png``, ``region.md`` (last)."""
+                 out_dir: str, marked_offset_deg) -> Path:
+    """``region.parquet`` (or ``.csv``), ``region.png``, ``region.md`` (last); the map marks
+    ``marked_offset_deg`` (the scenario's own initial offset)."""
     with atomic_output_dir(out_dir, final_file="region.md") as staging:
         folder = Path(staging)
         table = write_table(rows, folder, "region")
         region_figure(rows, folder / "region.png", title=_label(controller),
-                      threshold_deg=threshold_deg, steady_state_from_s=steady_state_from_s)
+                      threshold_deg=threshold_deg, steady_state_from_s=steady_state_from_s,
+                      marked_offset_deg=marked_offset_deg)
         (folder / "region.md").write_text(region_markdown(rows, controller, scenario_name,
                                                           threshold_deg, steady_state_from_s,
-                                                          table))
+                                                          table, marked_offset_deg))
     return Path(out_dir) / "region.md"

@@ -4,6 +4,7 @@ from satrise_drake.runs.compare import PAPER_ORDER, compare
 from satrise_drake.runs.run import ARRAY_DOC, Run, Summary
 from satrise_drake.runs.simulate import (
     Experiment,
+    Runner,
     build_experiment,
     configure_simulator,
     make_simulator,
@@ -15,6 +16,7 @@ __all__ = [
     "PAPER_ORDER",
     "Experiment",
     "Run",
+    "Runner",
     "Summary",
     "build_experiment",
     "compare",

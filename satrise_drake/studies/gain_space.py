@@ -33,6 +33,7 @@ from satrise_drake.systems.trajectory import DesiredTrajectory
 
 HARDWARE_SPEED_RAD_S = 500.0  # 0.5 / T at the hardware's 1 kHz
 SEARCHABLE = ("pid-antiwindup", "adaptive-bounded")
+SPEEDS = ("rise", "hardware")  # the loop-speed bounds of ``loop_speed_bound``
 
 
 def effective_inertia(scenario: Scenario) -> np.ndarray:
@@ -54,7 +55,7 @@ def loop_speed_bound(scenario: Scenario, speed: str = "rise") -> np.ndarray:
                          for p in linearized_error_poles(scenario.saturated_rise.gains)])
     if speed == "hardware":
         return np.full(len(scenario.initial_position_deg), HARDWARE_SPEED_RAD_S)
-    raise ValueError(f"speed must be 'rise' or 'hardware'; got {speed!r}")
+    raise ValueError(f"speed must be one of {', '.join(SPEEDS)}; got {speed!r}")
 
 
 @dataclass

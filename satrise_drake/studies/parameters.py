@@ -91,6 +91,9 @@ def apply_value(scenario: Scenario, path: str, value: float, *, scale: bool = Fa
         raise ValueError(f"sweep parameter path {path!r} is not a number or a list of numbers")
     if isinstance(current, list):
         current = [float(v) for v in current]
+        if not current:
+            raise ValueError(f"sweep parameter path {path!r}: the list is empty in the base "
+                             "scenario (give it entries there first)")
         if index is not None:
             i = int(index)
             if i >= len(current):

@@ -24,13 +24,20 @@ def offsets_grid(span_turns: float, points: int) -> np.ndarray:
     return np.linspace(-360.0 * span_turns, 360.0 * span_turns, points)
 
 
+def initial_offset_deg(scenario: Scenario) -> np.ndarray:
+    """The scenario's own initial offset ``q(0) - q_d(0)`` [deg] (the paper's: (360, -180))."""
+    q_d0 = np.degrees(DesiredTrajectory(scenario.trajectory).state(0.0))
+    n = len(scenario.initial_position_deg)
+    return np.asarray(scenario.initial_position_deg, dtype=float) - q_d0[:n]
+
+
 def region_tasks(scenario: Scenario, controller: str, offsets_deg: np.ndarray,
                  duration_s: float | None = None, steady_state_from_s: float | None = None,
                  switch_resolution_s: float | None = None) -> list[Task]:
     """One task per ``(offset_1, offset_2)`` of the grid (two joints)."""
     if len(scenario.initial_position_deg) != 2:
         raise ValueError("the region map is drawn for two joints")
-    q_d0 = np.degrees(DesiredTrajectory(scenario.trajectory).state(0.0)[:2])
+    q_d0 = np.asarray(scenario.initial_position_deg, dtype=float) - initial_offset_deg(scenario)
     base = scenario.with_run_window(duration_s, steady_state_from_s)
     if switch_resolution_s:
         base.simulation.switch_resolution_s = switch_resolution_s

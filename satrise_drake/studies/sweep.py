@@ -84,9 +84,11 @@ def check_sweep_config(config: SweepConfig) -> Scenario:
     return base
 
 
-def sweep_tasks(config: SweepConfig) -> list[Task]:
-    """Every (case, controller) of ``config`` as a task, in a fixed order."""
-    base = check_sweep_config(config)
+def sweep_tasks(config: SweepConfig, base: Scenario | None = None) -> list[Task]:
+    """Every (case, controller) of ``config`` as a task, in a fixed order; ``base`` is what
+    ``check_sweep_config(config)`` returned (checked here when not given)."""
+    if base is None:
+        base = check_sweep_config(config)
     tasks = []
     for case_index, values in enumerate(cases(config.parameters, config.samples, config.seed)):
         try:
@@ -100,6 +102,8 @@ def sweep_tasks(config: SweepConfig) -> list[Task]:
     return tasks
 
 
-def run_sweep(config: SweepConfig, client, progress=None) -> list[dict]:
-    """Runs the sweep on ``client``; one row per run, in run order."""
-    return run_tasks(client, sweep_tasks(config), progress)
+def run_sweep(config: SweepConfig, client, progress=None,
+              base: Scenario | None = None) -> list[dict]:
+    """Runs the sweep on ``client``; one row per run, in run order (``base``: as for
+    ``sweep_tasks``)."""
+    return run_tasks(client, sweep_tasks(config, base), progress)
