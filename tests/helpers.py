@@ -26,3 +26,21 @@ def run_cli(args):
         return main(args)
     except SystemExit as exit_:
         return exit_.code
+
+
+def chain_urdf(n, length=0.3, mass=1.0):
+    """A planar chain of n uniform links with vertical joint axes, one actuator each."""
+    parts = ["<robot name='chain'><link name='world'/>"]
+    parent = "world"
+    for i in range(n):
+        izz = mass * length ** 2 / 12
+        parts.append(
+            f"<link name='l{i}'><inertial><origin xyz='{length / 2} 0 0'/><mass value='{mass}'/>"
+            f"<inertia ixx='0.001' iyy='{izz}' izz='{izz}' ixy='0' ixz='0' iyz='0'/></inertial></link>"
+            f"<joint name='j{i}' type='continuous'><parent link='{parent}'/><child link='l{i}'/>"
+            f"<origin xyz='{length if i else 0} 0 0'/><axis xyz='0 0 1'/></joint>"
+            f"<transmission type='SimpleTransmission' name='t{i}'><actuator name='a{i}'/>"
+            f"<joint name='j{i}'/><mechanicalReduction>1</mechanicalReduction></transmission>")
+        parent = f"l{i}"
+    parts.append("</robot>")
+    return "".join(parts)

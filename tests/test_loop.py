@@ -7,6 +7,8 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
+from helpers import chain_urdf
+
 from satrise_drake.assembly import add_tracking_loop
 from satrise_drake.runs import configure_simulator
 from satrise_drake.systems import (
@@ -17,24 +19,6 @@ from satrise_drake.systems import (
     SaturatedRiseGains,
     TrajectoryParams,
 )
-
-
-def chain_urdf(n, length=0.3, mass=1.0):
-    """A planar chain of n uniform links with vertical joint axes, one actuator each."""
-    parts = ["<robot name='chain'><link name='world'/>"]
-    parent = "world"
-    for i in range(n):
-        izz = mass * length ** 2 / 12
-        parts.append(
-            f"<link name='l{i}'><inertial><origin xyz='{length / 2} 0 0'/><mass value='{mass}'/>"
-            f"<inertia ixx='0.001' iyy='{izz}' izz='{izz}' ixy='0' ixz='0' iyz='0'/></inertial></link>"
-            f"<joint name='j{i}' type='continuous'><parent link='{parent}'/><child link='l{i}'/>"
-            f"<origin xyz='{length if i else 0} 0 0'/><axis xyz='0 0 1'/></joint>"
-            f"<transmission type='SimpleTransmission' name='t{i}'><actuator name='a{i}'/>"
-            f"<joint name='j{i}'/><mechanicalReduction>1</mechanicalReduction></transmission>")
-        parent = f"l{i}"
-    parts.append("</robot>")
-    return "".join(parts)
 
 
 def close_loop(n, duration, q0_offset):
