@@ -8,6 +8,8 @@ this law is *reconstructed* from the class that paper belongs to (see
 
 from dataclasses import dataclass, field
 
+import math
+
 import numpy as np
 from pydrake.systems.framework import BasicVector, Context
 
@@ -85,6 +87,25 @@ class AdaptiveGains:
         return out
 
 
+class AdaptiveTerms:
+    """What the adaptive law needs of one Context: e1, e1' and ``Y_d``."""
+
+    __slots__ = ("e1", "e1dot", "y_d", "theta", "inputs")
+
+    def __init__(self, e1, e1dot, y_d, theta, inputs):
+        self.e1, self.e1dot, self.y_d, self.theta, self.inputs = e1, e1dot, y_d, theta, inputs
+
+
+def _regressor_rows(q, qdot, qddot) -> list:
+    """``planar_two_link_regressor`` as rows of floats (the law's hot path)."""
+    c2, s2 = math.cos(q[1]), math.sin(q[1])
+    return [
+        [qddot[0], qddot[1], c2 * (2 * qddot[0] + qddot[1]) - s2 * (2 * qdot[0] * qdot[1]
+                                                                   + qdot[1] ** 2), qdot[0], 0.0],
+        [0.0, qddot[0] + qddot[1], c2 * qddot[0] + s2 * qdot[0] ** 2, 0.0, qdot[1]],
+    ]
+
+
 class AdaptiveBoundedTorqueController(TrackingLaw):
     r"""Adaptive full-state feedback with a torque bound known a priori (reconstructed).
 
@@ -150,6 +171,10 @@ class AdaptiveBoundedTorqueController(TrackingLaw):
                 "adaptive controller: a-priori torque bound "
                 f"({', '.join(f'{b:.2f}' for b in self._torque_bound)}) N m exceeds the limits "
                 f"({', '.join(f'{b:g}' for b in limits)}) N m; lower kp, kv or the parameter box")
+        self._kp_list, self._kv_list = self._kp.tolist(), self._kv.tolist()
+        self._lambda_p_list, self._lambda_v_list = self._lambda_p.tolist(), self._lambda_v.tolist()
+        self._alpha_list, self._gamma_list = self._alpha.tolist(), self._gamma.tolist()
+        self._lower_list, self._upper_list = self._lower.tolist(), self._upper.tolist()
         TrackingLaw.__init__(self, 2, g["theta_initial"], period=period,
                              extra_inputs=(("desired_acceleration", 2),))
         self._theta = self.DeclareVectorOutputPort(
@@ -173,26 +198,37 @@ class AdaptiveBoundedTorqueController(TrackingLaw):
     def estimates(self, context: Context) -> np.ndarray:
         """theta_hat: the state, clamped to the box (an integrator step may overshoot a face
         by a rounding amount; the law and the output always use the clamped value)."""
-        return self._clamp(self.law_state(context))
+        return np.array(self._clamp(self._state_list(context)))
 
-    def _clamp(self, theta: np.ndarray) -> np.ndarray:
-        return np.clip(theta, self._lower, self._upper)
+    def _clamp(self, theta: list) -> list:
+        return [min(max(value, low), high)
+                for value, low, high in zip(theta, self._lower_list, self._upper_list)]
 
-    @staticmethod
-    def _terms(inputs: dict):
-        x, xd = inputs["estimated_state"], inputs["desired_state"]
-        y_d = planar_two_link_regressor(xd[:2], xd[2:], inputs["desired_acceleration"])
-        return xd[:2] - x[:2], xd[2:] - x[2:], y_d
+    def _calc_terms(self, theta: list, estimated: list, desired: list,
+                    extra: dict) -> AdaptiveTerms:
+        """e1, e1' and the regressor on the desired trajectory, ``Y_d``."""
+        y_d = _regressor_rows(desired[:2], desired[2:], extra["desired_acceleration"])
+        e1 = [desired[0] - estimated[0], desired[1] - estimated[1]]
+        e1dot = [desired[2] - estimated[2], desired[3] - estimated[3]]
+        return AdaptiveTerms(e1, e1dot, y_d, theta, (estimated, desired, extra))
 
-    def _law_control(self, theta: np.ndarray, inputs: dict) -> np.ndarray:
-        e1, e1dot, y_d = self._terms(inputs)
-        return (y_d @ self._clamp(theta) + self._kp * np.tanh(self._lambda_p * e1)
-                + self._kv * np.tanh(self._lambda_v * e1dot))
+    def _control_from_terms(self, terms: AdaptiveTerms) -> list:
+        """``Y_d theta_hat + K_p Tanh(Lambda_p e1) + K_v Tanh(Lambda_v e1')``."""
+        theta, tanh = self._clamp(terms.theta), math.tanh
+        kp, kv, lp, lv = self._kp_list, self._kv_list, self._lambda_p_list, self._lambda_v_list
+        return [sum(y * p for y, p in zip(terms.y_d[i], theta))
+                + kp[i] * tanh(lp[i] * terms.e1[i]) + kv[i] * tanh(lv[i] * terms.e1dot[i])
+                for i in range(2)]
 
-    def _law_derivative(self, theta: np.ndarray, inputs: dict, context: Context) -> np.ndarray:
-        e1, e1dot, y_d = self._terms(inputs)
-        update = self._gamma * (y_d.T @ (e1dot + self._alpha * np.tanh(e1)))
-        return project_derivative(theta, update, self._lower, self._upper)
+    def _derivative_from_terms(self, terms: AdaptiveTerms, context: Context) -> list:
+        """``Proj_box(Gamma Y_d^T (e1' + alpha Tanh(e1)))``."""
+        alpha, tanh = self._alpha_list, math.tanh
+        error = [terms.e1dot[i] + alpha[i] * tanh(terms.e1[i]) for i in range(2)]
+        y_d = terms.y_d
+        update = [rate * (y_d[0][j] * error[0] + y_d[1][j] * error[1])
+                  for j, rate in enumerate(self._gamma_list)]
+        return project_derivative(terms.theta, update, self._lower_list, self._upper_list)
 
     def _CalcTheta(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self.estimates(context))
+

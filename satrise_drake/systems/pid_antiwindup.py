@@ -32,6 +32,15 @@ class PidGains:
         return per_joint_arrays("PID gain", self, PID_GAIN_NAMES, n, sign="nonnegative")
 
 
+class PidTerms:
+    """What the PID needs of one Context: e1 and the unsaturated torque."""
+
+    __slots__ = ("e1", "tau_c", "inputs")
+
+    def __init__(self, e1, tau_c, inputs):
+        self.e1, self.tau_c, self.inputs = e1, tau_c, inputs
+
+
 class PidAntiWindupController(TrackingLaw):
     """Per-joint PID on e1 with conditional-integration ("integral clamping") anti-windup.
 
@@ -66,8 +75,9 @@ class PidAntiWindupController(TrackingLaw):
         if limits.shape != (n,) or not np.all(np.isfinite(limits)) or np.any(limits <= 0):
             raise ValueError(f"torque_limits must hold {n} positive numbers; got {torque_limits!r}")
         self._gains = gains
-        self._kp, self._ki, self._kd = g["kp"], g["ki"], g["kd"]
         self._limits = limits
+        self._kp_list, self._ki_list, self._kd_list = (g[k].tolist() for k in PID_GAIN_NAMES)
+        self._limit_list = limits.tolist()
         TrackingLaw.__init__(self, n, np.zeros(n), period=period)
         self._integral = self.DeclareVectorOutputPort(
             "integral", n, self._CalcIntegral, prerequisites_of_calc={self.all_state_ticket()})
@@ -83,24 +93,26 @@ class PidAntiWindupController(TrackingLaw):
     def get_integral_output_port(self):
         return self._integral
 
-    def _commanded(self, z: np.ndarray, inputs: dict):
-        """e1 and the unsaturated torque tau_c."""
-        n = self._n
-        x, xd = inputs["estimated_state"], inputs["desired_state"]
-        e1 = xd[:n] - x[:n]
-        return e1, self._kp * e1 + self._ki * z + self._kd * (xd[n:] - x[n:])
-
     def integrator_frozen(self, e1: np.ndarray, tau_c: np.ndarray) -> np.ndarray:
         """True where the torque is saturated and e1 would drive it further (per joint)."""
         return (np.abs(tau_c) >= self._limits) & (e1 * tau_c > 0)
 
-    def _law_control(self, z: np.ndarray, inputs: dict) -> np.ndarray:
-        _, tau_c = self._commanded(z, inputs)
-        return np.clip(tau_c, -self._limits, self._limits)
+    def _calc_terms(self, z: list, estimated: list, desired: list, extra: dict) -> PidTerms:
+        """e1, eq. (5), and the unsaturated torque tau_c."""
+        n, kp, ki, kd = self._n, self._kp_list, self._ki_list, self._kd_list
+        e1 = [desired[i] - estimated[i] for i in range(n)]
+        tau_c = [kp[i] * e1[i] + ki[i] * z[i] + kd[i] * (desired[n + i] - estimated[n + i])
+                 for i in range(n)]
+        return PidTerms(e1, tau_c, (estimated, desired, extra))
 
-    def _law_derivative(self, z: np.ndarray, inputs: dict, context: Context) -> np.ndarray:
-        e1, tau_c = self._commanded(z, inputs)
-        return np.where(self.integrator_frozen(e1, tau_c), 0.0, e1)
+    def _control_from_terms(self, terms: PidTerms) -> list:
+        limits = self._limit_list
+        return [min(max(tau, -limit), limit) for tau, limit in zip(terms.tau_c, limits)]
+
+    def _derivative_from_terms(self, terms: PidTerms, context: Context) -> list:
+        """``z_i' = e1_i``, or 0 while joint i is saturated and e1_i drives it further."""
+        return [0.0 if (abs(tau) >= limit and e * tau > 0.0) else e
+                for e, tau, limit in zip(terms.e1, terms.tau_c, self._limit_list)]
 
     def _CalcIntegral(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self.law_state(context))

@@ -6,10 +6,10 @@ Equations (5)-(8), (11) and (12) of the paper, as a Drake LeafSystem for n joint
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 from pydrake.systems.framework import (
-    BasicVector,
     Context,
     EventStatus,
     State,
@@ -22,6 +22,27 @@ from satrise_drake.systems.gains import SaturatedRiseGains, StateProjection
 from satrise_drake.systems.law import TrackingLaw
 
 SIGN_MODES = ("witness", "plain")
+
+# What a witness reports for an e2_i that is exactly zero: the smallest double on the side
+# of the held sign, so that "crossed" always means "strictly on the other side".
+_TIE = 5e-324
+# cosh(x) overflows a double for |x| above about 710.5; the literal law (raw coordinates,
+# no bounds) is meant to reach that and go non-finite, not to raise.
+_COSH_LIMIT = 710.0
+
+
+class RiseTerms:
+    """What the law needs of one Context: eqs. (5), (6) and the saturated filter states."""
+
+    __slots__ = ("e1", "e2", "tanh_e1", "s", "x", "inputs")
+
+    def __init__(self, e1, e2, tanh_e1, s, x, inputs):
+        self.e1 = e1            # eq. (5), per joint
+        self.e2 = e2            # eq. (6), per joint
+        self.tanh_e1 = tanh_e1  # Tanh(e1)
+        self.s = s              # [Tanh(e_f), Tanh(v)], from the state clamped to its box
+        self.x = x              # the integrator's state (coordinates of the projection)
+        self.inputs = inputs    # (estimated_state, desired_state, extra) they came from
 
 
 class SaturatedRiseController(TrackingLaw):
@@ -49,13 +70,19 @@ class SaturatedRiseController(TrackingLaw):
     In continuous time (``period = 0``) the ``sgn(e2)`` of eq. (12) is, with
     ``sign_mode="witness"`` (default), a mode held in the discrete state, flipped by a witness
     function on each ``e2_i`` at its zero crossing, so the right-hand side is smooth between
-    events (and checked at each step's start, for a crossing from exactly zero, which a
-    Drake witness does not report). With ``sign_mode="plain"`` the sign is evaluated inside
-    the derivative; the mode is then only tracked, once per integrator step, to count sign
-    changes. Sampled
-    (``period > 0``, see ``TrackingLaw``) the sign is that of ``e2`` at each sample, as on
-    the hardware, and the states are integrated by the trapezoidal rule and clamped to the
-    projection's box. Always ``switch_counts(context)`` gives the sign switches per joint.
+    events. A witness reports an ``e2_i`` that is exactly zero on the side of the held sign,
+    so a crossing is always a strict change of side and the mode, set from ``e2`` at
+    initialization, always agrees with it at the start of a step (no per-step check is
+    needed, even when the arm starts on the trajectory with ``e2(0) = 0``). With
+    ``sign_mode="plain"`` the sign is evaluated inside the derivative; the mode is then only
+    tracked, once per integrator step, to count sign changes. Sampled (``period > 0``, see
+    ``TrackingLaw``) the sign is that of ``e2`` at each sample, as on the hardware, and the
+    states are integrated by the trapezoidal rule and clamped to the projection's box.
+    Always ``switch_counts(context)`` gives the sign switches per joint.
+
+    One Context's ``e1``, ``e2`` and saturated states are computed once (``terms``) and
+    shared by the derivative, ``signals`` and the witnesses; ``control`` reads the state
+    alone, so it never evaluates the diagram upstream of the inputs.
 
     Args:
         gains: per-joint gains (``SaturatedRiseGains``); their length sets n.
@@ -65,6 +92,8 @@ class SaturatedRiseController(TrackingLaw):
         initial_v: v(0), default 0, so that u(0) = 0 (section VI).
         period: 0 for continuous time, else the sampling period [s].
     """
+
+    _CONTROL_READS_INPUTS = False
 
     def __init__(
         self,
@@ -80,46 +109,42 @@ class SaturatedRiseController(TrackingLaw):
         n = gains.num_joints
         self._n = n
         self._gains = gains
-        self._alpha1, self._alpha2, self._alpha3 = g["alpha1"], g["alpha2"], g["alpha3"]
-        self._gamma1, self._gamma2, self._beta = g["gamma1"], g["gamma2"], g["beta"]
+        self._alpha1, self._alpha2, self._alpha3 = (g[k].tolist() for k in ("alpha1", "alpha2",
+                                                                            "alpha3"))
+        self._gamma1, self._gamma2, self._beta = (g[k].tolist() for k in ("gamma1", "gamma2",
+                                                                         "beta"))
         self._projection = (projection or StateProjection()).validate()
         if sign_mode not in SIGN_MODES:
             raise ValueError(f"sign_mode must be one of {SIGN_MODES}; got {sign_mode!r}")
         self._sign_mode = sign_mode
         self._tanh_coordinates = self._projection.coordinates == "tanh"
-        bounds = np.array([self._projection.e_f_bound] * n + [self._projection.v_bound] * n)
+        bounds = [self._projection.e_f_bound] * n + [self._projection.v_bound] * n
         # Box on the integrated state, in the integrator's coordinates.
-        self._state_bound = np.tanh(bounds) if self._tanh_coordinates else bounds
-        self._lower_bound = -self._state_bound
+        self._upper = [math.tanh(b) for b in bounds] if self._tanh_coordinates else bounds
+        self._lower = [-b for b in self._upper]
         x0 = self._to_state(self._initial_vector("initial_e_f", initial_e_f),
                             self._initial_vector("initial_v", initial_v))
-        TrackingLaw.__init__(self, n, x0, period=period)
-
-        self._sign_index = self.DeclareDiscreteState(np.ones(n))
-        self._count_index = self.DeclareDiscreteState(np.zeros(n))
-        # The signals do not depend on the held sign: in continuous time only on x_c and the
-        # inputs, so the witnesses (which read e2 from here) share one evaluation per Context.
-        law_state_ticket = self.xd_ticket() if self.is_sampled else self.xc_ticket()
+        TrackingLaw.__init__(self, n, x0, period=period,
+                             extra_discrete=(("sign", np.ones(n)), ("count", np.zeros(n))))
+        self._sign_slice = self._extra_layout["sign"]
+        self._count_slice = self._extra_layout["count"]
+        self._held_sign = sign_mode == "witness" and not self.is_sampled
         self._signals = self.DeclareVectorOutputPort(
             "signals", 4 * n, self._CalcSignals,
-            prerequisites_of_calc={law_state_ticket, self.all_input_ports_ticket()})
-        self.DeclareInitializationUnrestrictedUpdateEvent(self._InitializeSignMode)
+            prerequisites_of_calc={self.xd_ticket() if self.is_sampled else self.xc_ticket(),
+                                   self.all_input_ports_ticket()})
         self._witnesses = []
-        if self.is_sampled:
-            pass  # The sign is sampled with the law (_on_sample).
-        else:
+        if not self.is_sampled:
+            self.DeclareInitializationUnrestrictedUpdateEvent(self._InitializeSignMode)
             if sign_mode == "witness":
                 for i in range(n):
                     self._witnesses.append(self.MakeWitnessFunction(
                         f"e2[{i}] crosses zero",
                         WitnessFunctionDirection.kCrossesZero,
-                        functools.partial(self._e2_component, i),
+                        functools.partial(self._e2_witness, i),
                         UnrestrictedUpdateEvent(functools.partial(self._OnSignSwitch, i))))
-            # Plain form: the count. Witness form: a safety net, since Drake's witness does
-            # not trigger when e2_i is exactly zero at the start of a step (for example
-            # e2(0) = 0 when the arm starts on the trajectory); the mode is then corrected
-            # at the next step's start.
-            self.DeclarePerStepUnrestrictedUpdateEvent(self._TrackSign)
+            else:
+                self.DeclarePerStepUnrestrictedUpdateEvent(self._TrackSign)
 
     # ----- accessors -------------------------------------------------------------------
 
@@ -140,20 +165,20 @@ class SaturatedRiseController(TrackingLaw):
 
     def switch_counts(self, context: Context) -> np.ndarray:
         """Sign switches of each e2_i so far in this Context (ints, one per joint)."""
-        return context.get_discrete_state(self._count_index).get_value().astype(int)
+        return self._extra_values(context, "count").astype(int)
 
     def sign_mode_values(self, context: Context) -> np.ndarray:
         """The sign held for ``sgn(e2)`` of eq. (12), +1 or -1 per joint."""
-        return context.get_discrete_state(self._sign_index).get_value().copy()
+        return self._extra_values(context, "sign")
 
     def set_sign_mode_values(self, context: Context, signs) -> None:
         """Sets the held sign (normally set from e2 at initialization and by the witnesses)."""
-        context.SetDiscreteState(self._sign_index, np.asarray(signs, dtype=float))
+        self._set_extra_values(context, "sign", np.asarray(signs, dtype=float))
 
     def filter_states(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
         """``(Tanh(e_f), Tanh(v))`` after projection."""
-        s = self._saturated_states(self.law_state(context))
-        return s[: self._n], s[self._n:]
+        s = self._saturated(self._clamp(self._state_list(context)))
+        return np.array(s[: self._n]), np.array(s[self._n:])
 
     def set_initial_filter_state(self, context: Context, e_f=None, v=None) -> None:
         """Sets e_f and v (defaults 0) in ``context``; may be infinite in tanh coordinates."""
@@ -162,96 +187,118 @@ class SaturatedRiseController(TrackingLaw):
 
     # ----- the law ---------------------------------------------------------------------
 
-    def _initial_vector(self, name, value) -> np.ndarray:
+    def _initial_vector(self, name, value) -> list:
         if value is None:
-            return np.zeros(self._n)
+            return [0.0] * self._n
         array = np.asarray(value, dtype=float).reshape(-1)
         if array.size != self._n or np.any(np.isnan(array)):
             raise ValueError(f"{name} must hold {self._n} numbers; got {value!r}")
-        return array
+        return array.tolist()
 
-    def _to_state(self, e_f: np.ndarray, v: np.ndarray) -> np.ndarray:
-        x = np.concatenate([e_f, v])
+    def _to_state(self, e_f: list, v: list) -> np.ndarray:
+        x = e_f + v
         if self._tanh_coordinates:
-            x = np.tanh(x)
-        return self._clamp(x)
+            x = [math.tanh(value) for value in x]
+        return np.array(self._clamp(x))
 
-    def _saturated_states(self, x: np.ndarray) -> np.ndarray:
-        """``[Tanh(e_f), Tanh(v)]`` from the integrated state, clamped to the box."""
-        x = self._clamp(x)
-        return x if self._tanh_coordinates else np.tanh(x)
-
-    def _errors(self, inputs: dict, tanh_e_f: np.ndarray):
-        """e1, eq. (5), and e2, eq. (6)."""
-        n = self._n
-        x, xd = inputs["estimated_state"], inputs["desired_state"]
-        e1 = xd[:n] - x[:n]
-        e2 = (xd[n:] - x[n:]) + self._alpha1 * np.tanh(e1) + tanh_e_f
-        return e1, e2
-
-    def _current_e2(self, context: Context) -> np.ndarray:
-        """e2 in ``context``, from the (cached) ``signals`` port."""
-        return self._signals.Eval(context)[self._n: 2 * self._n]
-
-    def _e2_component(self, i: int, context: Context) -> float:
-        return float(self._current_e2(context)[i])
-
-    _CONTROL_READS_INPUTS = False
-
-    def _law_control(self, x: np.ndarray, inputs: dict | None) -> np.ndarray:
-        """u = gamma1 Tanh(v), eq. (11)."""
-        return self._gamma1 * self._saturated_states(x)[self._n:]
-
-    def _clamp(self, x: np.ndarray) -> np.ndarray:
+    def _clamp(self, x: list) -> list:
         """``x`` clamped to the state box (also the sampled update's projection)."""
-        return np.minimum(np.maximum(x, self._lower_bound), self._state_bound)
+        lower, upper = self._lower, self._upper
+        return [lower[k] if value < lower[k] else (upper[k] if value > upper[k] else value)
+                for k, value in enumerate(x)]
 
-    def _CalcSignals(self, context: Context, output: BasicVector) -> None:
-        n = self._n
-        s = self._saturated_states(self.law_state(context))
-        e1, e2 = self._errors(self._inputs(context), s[:n])
-        output.SetFromVector(np.concatenate([e1, e2, s[:n], s[n:]]))
+    def _saturated(self, clamped: list) -> list:
+        """``[Tanh(e_f), Tanh(v)]`` from the clamped integrator state."""
+        return clamped if self._tanh_coordinates else [math.tanh(value) for value in clamped]
 
-    def _law_derivative(self, x: np.ndarray, inputs: dict, context: Context) -> np.ndarray:
+    def _calc_terms(self, x: list, estimated: list, desired: list, extra: dict) -> RiseTerms:
+        """e1, eq. (5), and e2, eq. (6), with the saturated filter states."""
+        n, alpha1, tanh = self._n, self._alpha1, math.tanh
+        s = self._saturated(self._clamp(x))
+        e1 = [desired[i] - estimated[i] for i in range(n)]
+        tanh_e1 = [tanh(value) for value in e1]
+        e2 = [(desired[n + i] - estimated[n + i]) + alpha1[i] * tanh_e1[i] + s[i]
+              for i in range(n)]
+        return RiseTerms(e1, e2, tanh_e1, s, x, (estimated, desired, extra))
+
+    def _control_from_state(self, x: list) -> list:
+        """u = gamma1 Tanh(v), eq. (11)."""
+        n, gamma1 = self._n, self._gamma1
+        s = self._saturated(self._clamp(x))
+        return [gamma1[i] * s[n + i] for i in range(n)]
+
+    def _control_from_terms(self, terms: RiseTerms) -> list:
+        n, gamma1 = self._n, self._gamma1
+        return [gamma1[i] * terms.s[n + i] for i in range(n)]
+
+    def _control_after_update(self, x_new: list, terms: RiseTerms) -> list:
+        return self._control_from_state(x_new)
+
+    def _CalcSignals(self, context: Context, output) -> None:
+        terms = self._terms.Eval(context)
+        output.SetFromVector(terms.e1 + terms.e2 + terms.s)
+
+    def _derivative_from_terms(self, terms: RiseTerms, context: Context) -> list:
         """The filter (8) and the RISE integrator (12), projected onto the state box."""
-        tanh_e_f = self._saturated_states(x)[: self._n]
-        e1, e2 = self._errors(inputs, tanh_e_f)
-        return self._derivative(x, e1, e2, tanh_e_f, self._sign(context, e2))
-
-    def _sign(self, context: Context, e2: np.ndarray) -> np.ndarray:
-        """sgn(e2) of eq. (12): the held mode (witness form) or evaluated (plain, sampled)."""
-        if self._sign_mode == "witness" and not self.is_sampled:
-            return context.get_discrete_state(self._sign_index).get_value()
-        return np.sign(e2)
-
-    def _derivative(self, x, e1, e2, tanh_e_f, sign) -> np.ndarray:
-        """Eqs. (8) and (12) at state ``x`` (integrator coordinates), projected."""
-        # Eq. (8) without its Cosh^2(e_f) factor: the derivative of Tanh(e_f).
-        tanh_e1 = np.tanh(e1)
-        g_f = -self._gamma1 * e2 + tanh_e1 - self._gamma2 * tanh_e_f
-        # Eq. (12) without its Cosh^2(v) factor: the derivative of Tanh(v).
-        # (Cosh^-2(e1) as 1 - Tanh^2(e1): the same value, without overflow for large e1.)
-        g_v = (self._alpha2 * np.tanh(e2) + self._alpha3 * e2 + self._beta * sign
-               - self._alpha1 * (1.0 - tanh_e1 ** 2) * e2 + self._gamma2 * e2)
-        xdot = np.concatenate([g_f, g_v])
+        n = self._n
+        if self._held_sign:
+            sign = context.get_discrete_state(self._discrete_index).get_value()[
+                self._sign_slice].tolist()
+        else:
+            sign = [1.0 if e > 0.0 else (-1.0 if e < 0.0 else 0.0) for e in terms.e2]
+        alpha1, alpha2, alpha3 = self._alpha1, self._alpha2, self._alpha3
+        gamma1, gamma2, beta = self._gamma1, self._gamma2, self._beta
+        lower, upper, tanh = self._lower, self._upper, math.tanh
+        e2, tanh_e1, s, x = terms.e2, terms.tanh_e1, terms.s, terms.x
+        xdot = [0.0] * (2 * n)
+        for i in range(n):
+            e, t = e2[i], tanh_e1[i]
+            # Eq. (8) without its Cosh^2(e_f) factor: the derivative of Tanh(e_f).
+            xdot[i] = -gamma1[i] * e + t - gamma2[i] * s[i]
+            # Eq. (12) without its Cosh^2(v) factor: the derivative of Tanh(v).
+            # (Cosh^-2(e1) as 1 - Tanh^2(e1): the same value, without overflow for large e1.)
+            xdot[n + i] = (alpha2[i] * tanh(e) + alpha3[i] * e + beta[i] * sign[i]
+                           - alpha1[i] * (1.0 - t * t) * e + gamma2[i] * e)
         if not self._tanh_coordinates:
             # The Cosh^2 factor at the clamped state: a step that overshot the box must not
             # overflow. Unbounded (the literal law) it does overflow: that is its point.
-            with np.errstate(over="ignore", invalid="ignore"):
-                xdot = np.cosh(self._clamp(x)) ** 2 * xdot
-        return project_derivative(x, xdot, self._lower_bound, self._state_bound)
+            for k, c in enumerate(self._clamp(x)):
+                cosh = math.cosh(c) if abs(c) < _COSH_LIMIT else math.inf
+                xdot[k] = cosh * cosh * xdot[k]
+        return project_derivative(x, xdot, lower, upper)
 
     # ----- the sign mode ---------------------------------------------------------------
 
     def DoGetWitnessFunctions(self, context: Context):
         return self._witnesses
 
+    def _e2_witness(self, i: int, context: Context) -> float:
+        """e2_i, with an exact zero reported on the side of the held sign."""
+        e2 = self._terms.Eval(context).e2[i]
+        if e2 != 0.0:
+            return e2
+        return _TIE * context.get_discrete_state(self._discrete_index).GetAtIndex(
+            self._sign_slice.start + i)
+
+    @staticmethod
+    def _signs_from(e2: list, old: list) -> list:
+        """The sign of each e2_i, keeping ``old`` where e2_i is exactly zero."""
+        return [-1.0 if e < 0.0 else (1.0 if e > 0.0 else o) for e, o in zip(e2, old)]
+
     def _InitializeSignMode(self, context: Context, state: State) -> EventStatus:
-        e2 = self._current_e2(context)
-        state.get_mutable_discrete_state(self._sign_index).SetFromVector(
-            np.where(e2 < 0, -1.0, 1.0))
-        state.get_mutable_discrete_state(self._count_index).SetFromVector(np.zeros(self._n))
+        values = state.get_mutable_discrete_state(self._discrete_index)
+        all_values = values.get_value().copy()
+        all_values[self._sign_slice] = self._signs_from(self._terms.Eval(context).e2,
+                                                        [1.0] * self._n)
+        all_values[self._count_slice] = 0.0
+        values.SetFromVector(all_values)
         return EventStatus.Succeeded()
+
+    def _on_initialize(self, terms: RiseTerms, extra: np.ndarray) -> None:
+        """Sampled form: the mode starts at the sign of e2(0), no switches counted."""
+        n = self._n
+        extra[:n] = self._signs_from(terms.e2, [1.0] * n)
+        extra[n:] = 0.0
 
     def _OnSignSwitch(self, i: int, context: Context, event, state: State) -> EventStatus:
         """Witness event: e2_i has crossed zero; hold its new sign.
@@ -259,33 +306,44 @@ class SaturatedRiseController(TrackingLaw):
         Several witnesses may trigger in one step; their handlers run in turn on the same
         ``state``, so each reads and writes the mode there, never from ``context``.
         """
-        sign_vector = state.get_mutable_discrete_state(self._sign_index)
-        count_vector = state.get_mutable_discrete_state(self._count_index)
-        old = sign_vector.GetAtIndex(i)
-        e2_i = self._current_e2(context)[i]
-        new = float(np.sign(e2_i)) if e2_i != 0.0 else -old
+        values = state.get_mutable_discrete_state(self._discrete_index)
+        sign_index, count_index = self._sign_slice.start + i, self._count_slice.start + i
+        old = values.GetAtIndex(sign_index)
+        e2_i = self._terms.Eval(context).e2[i]
+        new = -1.0 if e2_i < 0.0 else (1.0 if e2_i > 0.0 else -old)
         if new != old:
-            sign_vector.SetAtIndex(i, new)
-            count_vector.SetAtIndex(i, count_vector.GetAtIndex(i) + 1)
+            values.SetAtIndex(sign_index, new)
+            values.SetAtIndex(count_index, values.GetAtIndex(count_index) + 1)
         return EventStatus.Succeeded()
 
-    def _record_sign(self, context: Context, state: State, e2: np.ndarray) -> None:
-        """Notes the sign of e2 and counts the joints whose sign changed."""
-        old = context.get_discrete_state(self._sign_index).get_value()
-        new = np.where(e2 < 0, -1.0, np.where(e2 > 0, 1.0, old))
-        changed = new != old
-        if np.any(changed):
-            counts = context.get_discrete_state(self._count_index).get_value() + changed
-            state.get_mutable_discrete_state(self._count_index).SetFromVector(counts)
-            state.get_mutable_discrete_state(self._sign_index).SetFromVector(new)
+    def _count_changes(self, e2: list, sign: list, count: list) -> bool:
+        """Notes the sign of e2 in ``sign`` and counts the joints that changed; True if any."""
+        changed = False
+        for i, new in enumerate(self._signs_from(e2, sign)):
+            if new != sign[i]:
+                sign[i] = new
+                count[i] += 1
+                changed = True
+        return changed
 
     def _TrackSign(self, context: Context, state: State) -> EventStatus:
-        """Once per step: note sign changes of e2 (plain form: the count; witness form: the
-        crossings a witness could not see)."""
-        self._record_sign(context, state, self._current_e2(context))
+        """Plain form, once per step: count the sign changes of e2 (nothing to do, and so
+        nothing for the Simulator to copy back, when none changed)."""
+        values = context.get_discrete_state(self._discrete_index).get_value()
+        sign = values[self._sign_slice].tolist()
+        count = values[self._count_slice].tolist()
+        if not self._count_changes(self._terms.Eval(context).e2, sign, count):
+            return EventStatus.DidNothing()
+        all_values = values.copy()
+        all_values[self._sign_slice] = sign
+        all_values[self._count_slice] = count
+        state.get_mutable_discrete_state(self._discrete_index).SetFromVector(all_values)
         return EventStatus.Succeeded()
 
-    def _on_sample(self, context: Context, state: State, inputs: dict, x_new: np.ndarray) -> None:
+    def _on_sample(self, terms: RiseTerms, extra: np.ndarray) -> None:
         """Sampled form: the sign used at this sample is that of e2_k."""
-        s = self._saturated_states(self.law_state(context))
-        self._record_sign(context, state, self._errors(inputs, s[: self._n])[1])
+        n = self._n
+        sign, count = extra[:n].tolist(), extra[n:].tolist()
+        if self._count_changes(terms.e2, sign, count):
+            extra[:n] = sign
+            extra[n:] = count
