@@ -85,17 +85,28 @@ def test_bench_writes_its_table(tmp_path, capsys):
     assert bench_main(["--duration", "0.3", "--no-sweep", "--out", str(tmp_path)]) == 0
     results = json.loads((tmp_path / "results.json").read_text())
     names = [row["variant"] for row in results["variants"]]
-    assert names == ["witness", "plain", "sampled", "peer"]
+    assert names == ["witness", "plain", "sampled", "hardware", "peer"]
     for row in results["variants"]:
         assert row["wall_time_s"] > 0 and row["integrator_steps"] > 0
         assert row["max_e1_deviation_deg"] >= 0
     assert results["variants"][0]["switch_events"] is not None
     cost = results["controller_cost"]
     assert 0 < cost["sampled_us_per_sample"] < cost["budget_us"]
-    assert {t["name"] for t in results["targets"]} >= {"witness real-time factor"}
+    loop = results["loop_derivative"]
+    assert loop["loop_us"] > loop["plant_us"] > 0
+    assert loop["ratio"] == pytest.approx(loop["loop_us"] / loop["plant_us"])
+    assert {t["name"] for t in results["targets"]} >= {"witness speed-up over the matched peer",
+                                                       "hardware real-time factor"}
     text = (tmp_path / "results.md").read_text()
     assert "time / peer" in text and "us per 1 kHz sample" in text
-    assert "| witness |" in text and "| peer (matched) |" in text
+    assert "| witness |" in text and "| hardware |" in text and "| peer (matched) |" in text
+    assert "times one of the MultibodyPlant alone" in text
+    assert "## Before" not in text  # no earlier results in tmp_path
+    # An earlier run is set beside this one.
+    (tmp_path / "earlier.json").write_text(json.dumps({**results, "label": "earlier"}))
+    assert bench_main(["--duration", "0.3", "--no-sweep", "--out", str(tmp_path),
+                       "--previous", str(tmp_path / "earlier.json")]) == 0
+    assert "## Before: earlier" in (tmp_path / "results.md").read_text()
     assert bench_main(["--duration", "-1", "--out", str(tmp_path)]) == 2
     assert "--duration must be positive" in capsys.readouterr().err
 

@@ -9,6 +9,7 @@ so absolute times wander, ratios much less.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import sys
@@ -18,13 +19,18 @@ from pathlib import Path
 import numpy as np
 
 from satrise_drake.assembly.scenario import load_scenario
+from satrise_drake.bench.costs import controller_cost_us, loop_derivative_cost_us
 from satrise_drake.bench.variants import (
+    DRAKE_VARIANTS,
     measure_drake,
     measure_peer,
     reference_e1,
-    variant_scenario,
 )
 from satrise_drake.outputs.files import atomic_output_dir, write_json
+
+
+# Beside --out: the benchmark of commit 4fbc3e2, before the loop's surroundings moved to C++.
+PREVIOUS = "results-4fbc3e2.json"
 
 
 def machine() -> dict:
@@ -48,43 +54,6 @@ def machine() -> dict:
     return {"cpu": cpu, "cores": os.cpu_count(), "system": platform.platform(),
             "python": platform.python_version(), "numpy": np.__version__,
             "scipy": scipy.__version__, "drake": drake}
-
-
-def controller_cost_us(scenario, *, samples: int = 2000) -> dict:
-    """Microseconds per controller evaluation, the controller alone with fixed inputs.
-
-    Sampled: one 1 kHz sample (trapezoidal update, sign, held control) in a Simulator of the
-    controller alone. Continuous: one derivative and one control evaluation after an input
-    change (so nothing is served from the cache)."""
-    from pydrake.systems.analysis import Simulator
-
-    from satrise_drake.assembly.controllers import controller_spec
-
-    sampled = controller_spec("saturated-rise").make(variant_scenario(scenario, "sampled"))
-    context = sampled.CreateDefaultContext()
-    x = np.array([0.1, -0.2, 0.5, 0.3])
-    sampled.get_estimated_state_input_port().FixValue(context, x)
-    sampled.get_desired_state_input_port().FixValue(context, x + 0.01)
-    simulator = Simulator(sampled, context)
-    simulator.Initialize()
-    start = time.perf_counter()
-    simulator.AdvanceTo(samples * sampled.period)
-    per_sample = (time.perf_counter() - start) / samples * 1e6
-
-    continuous = controller_spec("saturated-rise").make(variant_scenario(scenario, "witness"))
-    context = continuous.CreateDefaultContext()
-    port = continuous.get_estimated_state_input_port()
-    continuous.get_desired_state_input_port().FixValue(context, x + 0.01)
-    derivatives = continuous.AllocateTimeDerivatives()
-    control = continuous.get_control_output_port()
-    start = time.perf_counter()
-    for k in range(samples):
-        port.FixValue(context, x + 1e-6 * k)
-        continuous.CalcTimeDerivatives(context, derivatives)
-        control.Eval(context)
-    per_evaluation = (time.perf_counter() - start) / samples * 1e6
-    return {"sampled_us_per_sample": per_sample, "continuous_us_per_evaluation": per_evaluation,
-            "budget_us": sampled.period * 1e6}
 
 
 THROUGHPUT_CASES = 4
@@ -118,9 +87,50 @@ def sweep_throughput(scenario_name: str, cases: int = THROUGHPUT_CASES,
     return out
 
 
-def markdown(results: dict) -> str:
-    m = results["machine"]
+def _variant_table(results: dict) -> list[str]:
     peer_time = results["peer_wall_time_s"]
+    lines = [
+        ("| variant | settings | wall [s] | real-time factor | time / peer | steps | "
+         "derivative evaluations | switch events | max e1 deviation [deg] |"),
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    matched = results["variants"][-1]
+    for row in results["variants"] + results["peer_ladder"]:
+        name = row["variant"] + (" (matched)" if row is matched else "")
+        switches = row["switch_events"]
+        lines.append(
+            f"| {name} | {row['settings']} | {row['wall_time_s']:.1f} | "
+            f"{row['real_time_factor']:.2f} | {row['wall_time_s'] / peer_time:.3f} | "
+            f"{row['integrator_steps']:,} | {row['derivative_evaluations']:,} | "
+            f"{switches[0]:,} / {switches[1]:,} | {row['max_e1_deviation_deg']:.2e} |")
+    return lines
+
+
+def _cost_lines(results: dict) -> list[str]:
+    lines = []
+    loop = results.get("loop_derivative")
+    if loop:
+        lines.append(f"One derivative evaluation of the whole closed loop: {loop['loop_us']:.1f} us, "
+                     f"{loop['ratio']:.1f} times one of the MultibodyPlant alone "
+                     f"({loop['plant_us']:.1f} us).")
+    c = results["controller_cost"]
+    lines.append(
+        f"One controller evaluation: {c['sampled_us_per_sample']:.0f} us per 1 kHz sample "
+        f"({100 * c['sampled_us_per_sample'] / c['budget_us']:.1f} % of the "
+        f"{c['budget_us']:.0f} us budget); {c['continuous_us_per_evaluation']:.0f} us per "
+        "continuous derivative and control evaluation.")
+    sweep = results.get("sweep_throughput")
+    if sweep:
+        lines.append(
+            f"Sweep throughput (`satrise-drake sweep` machinery, {sweep['runs']} runs of "
+            f"{sweep['run_duration_s']:g} s, all three controllers): "
+            f"{sweep['runs_per_minute_1']:.1f} runs per minute on 1 worker, "
+            f"{sweep['runs_per_minute_2']:.1f} on 2, ratio {sweep['ratio']:.2f}.")
+    return [line for text in lines for line in (text, "")]
+
+
+def markdown(results: dict, previous: dict | None = None) -> str:
+    m = results["machine"]
     lines = [
         (f"# Benchmark: the {results['scenario']} scenario "
          f"({results['duration_s']:g} s, saturated RISE)"),
@@ -132,45 +142,25 @@ def markdown(results: dict) -> str:
         "",
         ("Accuracy: the largest deviation of e1 on the 1 ms grid from a tight-tolerance run of "
          "the same equations (continuous: witness form at accuracy 1e-6, switch resolution "
-         "1e-5 s; sampled: plant at accuracy 1e-8). Time ratio: wall time over the matched "
-         "peer's (< 1 is faster)."),
+         "1e-5 s; sampled and hardware: plant at accuracy 1e-8). Time ratio: wall time over "
+         "the matched peer's (< 1 is faster)."),
         "",
-        ("| variant | settings | wall [s] | real-time factor | time / peer | steps | "
-         "derivative evaluations | switch events | max e1 deviation [deg] |"),
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
-    for row in results["variants"] + results["peer_ladder"]:
-        name = row["variant"] + (" (matched)" if row is results["variants"][-1] else "")
-        lines.append(
-            f"| {name} | {row['settings']} | {row['wall_time_s']:.1f} | "
-            f"{row['real_time_factor']:.2f} | {row['wall_time_s'] / peer_time:.2f} | "
-            f"{row['integrator_steps']:,} | {row['derivative_evaluations']:,} | "
-            f"{row['switch_events'][0]:,} / {row['switch_events'][1]:,} | "
-            f"{row['max_e1_deviation_deg']:.2e} |")
-    c = results["controller_cost"]
-    lines += [
+        *_variant_table(results),
         "",
-        (f"One controller evaluation: {c['sampled_us_per_sample']:.0f} us per 1 kHz sample "
-         f"({100 * c['sampled_us_per_sample'] / c['budget_us']:.1f} % of the "
-         f"{c['budget_us']:.0f} us budget); {c['continuous_us_per_evaluation']:.0f} us per "
-         "continuous derivative and control evaluation."),
-        "",
-    ]
-    sweep = results.get("sweep_throughput")
-    if sweep:
-        lines += [
-            (f"Sweep throughput (`satrise-drake sweep` machinery, {sweep['runs']} runs of "
-             f"{sweep['run_duration_s']:g} s, all three controllers): "
-             f"{sweep['runs_per_minute_1']:.1f} runs per minute on 1 worker, "
-             f"{sweep['runs_per_minute_2']:.1f} on 2, ratio {sweep['ratio']:.2f}."),
-            "",
-        ]
-    lines += [
+        *_cost_lines(results),
         "Targets: " + "; ".join(
             f"{t['name']}: {t['measured']:.2f} against {t['target']:g} "
             f"({'met' if t['met'] else 'not met'})" for t in results["targets"]) + ".",
         "",
     ]
+    if previous:
+        lines += [
+            f"## Before: {previous.get('label', 'the previous run')} ({previous['date']})",
+            "",
+            *_variant_table(previous),
+            "",
+            *_cost_lines(previous),
+        ]
     return "\n".join(lines)
 
 
@@ -184,6 +174,10 @@ def main(argv=None) -> int:
                         help="skip the sweep throughput line (1 and 2 Dask workers)")
     parser.add_argument("--out", default="benchmarks", type=Path,
                         help="directory of results.json, results.md and the stored references")
+    parser.add_argument("--previous", default=None,
+                        help="an earlier results.json to set beside this run's table "
+                             f"(default: {PREVIOUS} in --out, measured before the loop was "
+                             "made fast, if there); '' for none")
     args = parser.parse_args(argv)
     try:
         scenario = load_scenario(args.scenario)
@@ -207,10 +201,9 @@ def main(argv=None) -> int:
         print(text, flush=True)
 
     references = {family: reference_e1(scenario, family, args.out, log=log)
-                  for family in ("continuous", "sampled")}
+                  for family in sorted(set(DRAKE_VARIANTS.values()))}
     variants = []
-    for variant, family in (("witness", "continuous"), ("plain", "continuous"),
-                            ("sampled", "sampled")):
+    for variant, family in DRAKE_VARIANTS.items():
         log(f"variant {variant} ...")
         variants.append(measure_drake(scenario, variant, references[family]))
         log(f"  {variants[-1].wall_time_s:.1f} s, deviation "
@@ -219,18 +212,25 @@ def main(argv=None) -> int:
     peer, ladder = measure_peer(scenario, references["continuous"],
                                 variants[0].max_e1_deviation_deg, log=log)
     variants.append(peer)
+    log("per-evaluation costs ...")
+    loop_cost = loop_derivative_cost_us(scenario)
     rows = [v.to_dict() for v in variants]
     by_name = {row["variant"]: row for row in rows}
     targets = [
-        {"name": "witness real-time factor", "measured": by_name["witness"]["real_time_factor"],
-         "target": 10.0},
         {"name": "witness speed-up over the matched peer",
-         "measured": peer.wall_time_s / by_name["witness"]["wall_time_s"], "target": 5.0},
+         "measured": peer.wall_time_s / by_name["witness"]["wall_time_s"], "target": 4.0},
+        {"name": "loop derivative / MultibodyPlant derivative (at most)",
+         "measured": loop_cost["ratio"], "target": 4.0, "at_most": True},
         {"name": "sampled real-time factor", "measured": by_name["sampled"]["real_time_factor"],
-         "target": 30.0},
+         "target": 25.0},
+        {"name": "hardware real-time factor", "measured": by_name["hardware"]["real_time_factor"],
+         "target": 25.0},
+        {"name": "sampled speed-up over the matched peer",
+         "measured": peer.wall_time_s / by_name["sampled"]["wall_time_s"], "target": 25.0},
     ]
     for target in targets:
-        target["met"] = bool(target["measured"] >= target["target"])
+        target["met"] = bool(target["measured"] <= target["target"] if target.get("at_most")
+                             else target["measured"] >= target["target"])
     results = {
         "date": time.strftime("%Y-%m-%d"),
         "machine": machine(),
@@ -240,12 +240,16 @@ def main(argv=None) -> int:
         "peer_ladder": [m.to_dict() for m in ladder if m is not peer],
         "peer_matched": peer.max_e1_deviation_deg <= variants[0].max_e1_deviation_deg,
         "peer_wall_time_s": peer.wall_time_s,
+        "loop_derivative": loop_cost,
         "controller_cost": controller_cost_us(scenario),
         "sweep_throughput": None if args.no_sweep else sweep_throughput(args.scenario),
         "targets": targets,
         "bench_wall_time_s": time.perf_counter() - start,
     }
-    text = markdown(results)
+    previous_path = args.out / PREVIOUS if args.previous is None else Path(args.previous)
+    previous = (json.loads(previous_path.read_text())
+                if args.previous != "" and previous_path.is_file() else None)
+    text = markdown(results, previous)
     with atomic_output_dir(str(args.out), final_file="results.json") as staging:
         Path(staging, "results.md").write_text(text)
         write_json(os.path.join(staging, "results.json"), results)

@@ -7,13 +7,15 @@ derivative evaluations, switch events, and its accuracy: the largest deviation o
 - ``witness``: the continuous law, sgn(e2) a mode flipped by witness functions (the default);
 - ``plain``: the continuous law, sgn(e2) evaluated inside the derivative, same settings;
 - ``sampled``: the law sampled at 1 kHz (trapezoidal rule, zero-order hold), ideal sensors;
+- ``hardware``: the ``paper-experiment-hardware`` scenario, the sampled law behind its sensor
+  chain (noise, encoder counts, filtered backward difference);
 - ``peer``: the same closed loop as one numpy right-hand side under ``solve_ivp`` (``peer.py``),
   at the loosest of a ladder of tolerances whose accuracy matches the witness variant's.
 
 References: the continuous equations (witness, plain, peer) share one, the witness form at
-accuracy 1e-6 and switch resolution 1e-5 s; the sampled law has its own, its plant
-integrated at accuracy 1e-8. Both take minutes, so they are stored under
-``benchmarks/reference-*.npz`` with the settings and the scenario they came from, and
+accuracy 1e-6 and switch resolution 1e-5 s; the sampled law and the hardware scenario have
+their own, their plant integrated at accuracy 1e-8. They take minutes, so they are stored
+under ``benchmarks/reference-*.npz`` with the settings and the scenario they came from, and
 recomputed when either changes.
 """
 
@@ -27,13 +29,17 @@ from pathlib import Path
 
 import numpy as np
 
-from satrise_drake.assembly.scenario import Scenario
+from satrise_drake.assembly.scenario import Scenario, load_scenario
 from satrise_drake.outputs.files import write_npz
 from satrise_drake.runs.simulate import simulate
 
 CONTINUOUS_REFERENCE = {"accuracy": 1e-6, "switch_resolution_s": 1e-5}
 SAMPLED_REFERENCE = {"accuracy": 1e-8}
 SAMPLED_PERIOD_S = 1e-3
+HARDWARE_SCENARIO = "paper-experiment-hardware"
+# Drake variants and the reference family each is measured against.
+DRAKE_VARIANTS = {"witness": "continuous", "plain": "continuous", "sampled": "sampled",
+                  "hardware": "hardware"}
 # solve_ivp tolerances tried for the peer, loosest first (atol = rtol / 100 [rad]).
 PEER_RTOLS = (1e-3, 3e-4, 1e-4, 3e-5, 1e-5)
 
@@ -57,12 +63,17 @@ class Measurement:
 
 
 def variant_scenario(scenario: Scenario, variant: str) -> Scenario:
-    """The scenario as run by a Drake variant (``witness``, ``plain`` or ``sampled``)."""
+    """The scenario as run by a Drake variant (``DRAKE_VARIANTS``); ``hardware`` is the
+    hardware scenario, run for as long as ``scenario``."""
     s = copy.deepcopy(scenario)
     if variant == "plain":
         s.saturated_rise.sign_mode = "plain"
     elif variant == "sampled":
         s.control_period_s = SAMPLED_PERIOD_S
+    elif variant == "hardware":
+        s = load_scenario(HARDWARE_SCENARIO)
+        s.duration_s = scenario.duration_s
+        s.steady_state_from_s = min(s.steady_state_from_s, scenario.steady_state_from_s)
     elif variant != "witness":
         raise ValueError(f"unknown Drake variant {variant!r}")
     return s
@@ -81,8 +92,8 @@ def reference_e1(scenario: Scenario, family: str, directory: Path, *, log=print)
     ``sampled``), from ``directory`` if stored for this scenario, else computed and stored."""
     if family == "continuous":
         settings, reference = CONTINUOUS_REFERENCE, variant_scenario(scenario, "witness")
-    elif family == "sampled":
-        settings, reference = SAMPLED_REFERENCE, variant_scenario(scenario, "sampled")
+    elif family in ("sampled", "hardware"):
+        settings, reference = SAMPLED_REFERENCE, variant_scenario(scenario, family)
     else:
         raise ValueError(f"unknown reference family {family!r}")
     for key, value in settings.items():
@@ -121,6 +132,7 @@ def measure_drake(scenario: Scenario, variant: str, reference: np.ndarray) -> Me
         "witness": "continuous, sgn(e2) as a mode with witness functions",
         "plain": "continuous, sgn(e2) inside the derivative",
         "sampled": f"sampled at {1 / SAMPLED_PERIOD_S:g} Hz, trapezoidal rule, ZOH",
+        "hardware": f"{HARDWARE_SCENARIO}: sampled, encoder counts, noise, filtered velocity",
     }
     settings = f"{sim.integrator}, accuracy {sim.accuracy:g}, max step {sim.max_step_s:g} s"
     if variant == "witness":

@@ -1,5 +1,7 @@
 """An additive disturbance torque: sinusoids plus a step or a pulse, per joint."""
 
+import math
+
 import numpy as np
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
@@ -33,6 +35,7 @@ class DisturbanceTorque(LeafSystem):
         if not np.isfinite(step_start_s) or step_start_s < 0 or not step_duration_s > 0:
             raise ValueError("disturbance step needs step_start_s >= 0 and step_duration_s > 0")
         self._a, self._w, self._b = arrays
+        self._per_joint = list(zip(*(array.tolist() for array in arrays)))
         self._t0, self._t1 = float(step_start_s), float(step_start_s + step_duration_s)
         self._n = n
         self.DeclareVectorOutputPort("generalized_force", n, self._CalcForce,
@@ -43,4 +46,6 @@ class DisturbanceTorque(LeafSystem):
         return self._a * np.sin(self._w * t) + self._b * on
 
     def _CalcForce(self, context: Context, output: BasicVector) -> None:
-        output.SetFromVector(self.torque(context.get_time()))
+        t = context.get_time()
+        on = 1.0 if self._t0 <= t < self._t1 else 0.0
+        output.SetFromVector([a * math.sin(w * t) + b * on for a, w, b in self._per_joint])

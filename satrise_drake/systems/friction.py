@@ -4,8 +4,12 @@
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, Context, LeafSystem
+from pydrake import symbolic
+from pydrake.symbolic import MakeVectorVariable
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, Multiplexer
 
+from satrise_drake.systems.expressions import expression_system
 from satrise_drake.systems.per_joint import per_joint_arrays
 
 FRICTION_FIELDS = (
@@ -72,13 +76,14 @@ def friction_torque(params: dict[str, np.ndarray], velocity: np.ndarray) -> np.n
     return _friction(*(params[name] for name in FRICTION_FIELDS), velocity)
 
 
-def _friction(g1, g2, g3, g4, g5, g6, v):
+def _friction(g1, g2, g3, g4, g5, g6, v, tanh=np.tanh):
     """``g1 (tanh(g2 v) - tanh(g3 v)) + g4 tanh(g5 v) + g6 v``, coefficients in
-    ``FRICTION_FIELDS`` order."""
-    return g1 * (np.tanh(g2 * v) - np.tanh(g3 * v)) + g4 * np.tanh(g5 * v) + g6 * v
+    ``FRICTION_FIELDS`` order (arrays, or per joint the symbolic variables with Drake's
+    ``tanh``)."""
+    return g1 * (tanh(g2 * v) - tanh(g3 * v)) + g4 * tanh(g5 * v) + g6 * v
 
 
-class JointFriction(LeafSystem):
+class JointFriction(Diagram):
     """Friction of section VI as a generalized force, ``-F(q')``, for the plant.
 
     .. pydrake_system::
@@ -93,24 +98,36 @@ class JointFriction(LeafSystem):
     ``-F(q')``, meant for the plant's ``applied_generalized_force`` input (a Python
     ``ForceElement`` is not possible in Drake). The controller never sees it.
 
-    The coefficients are a numeric parameter of the Context (``set_friction``), so one built
-    diagram simulates many frictions (the sweeps reuse diagrams this way).
+    Drake evaluates ``F`` in C++ (``expression_system``). The coefficients are a numeric
+    parameter of the Context, the value of the source that feeds them to the expression
+    (``set_friction``), so one built diagram simulates many frictions (the sweeps reuse
+    diagrams this way).
 
     Args:
         params: the default coefficients (``FrictionParams``); their length sets n.
     """
 
     def __init__(self, params: FrictionParams):
-        LeafSystem.__init__(self)
+        Diagram.__init__(self)
         self._params = params
         n = params.num_joints
         self._n = n
-        self._coefficients = self.DeclareNumericParameter(BasicVector(self._flat(params)))
-        self._state = self.DeclareVectorInputPort("state", 2 * n)
-        self._force = self.DeclareVectorOutputPort(
-            "generalized_force", n, self._CalcForce,
-            prerequisites_of_calc={self.all_input_ports_ticket(),
-                                   self.all_parameters_ticket()})
+        x = MakeVectorVariable(2 * n, "x")
+        g = MakeVectorVariable(6 * n, "g")
+        rows = [g[k * n:(k + 1) * n] for k in range(6)]
+        force = [-_friction(*(row[i] for row in rows), x[n + i], tanh=symbolic.tanh)
+                 for i in range(n)]
+        builder = DiagramBuilder()
+        self._coefficients = builder.AddSystem(ConstantVectorSource(self._flat(params)))
+        self._coefficients.set_name("coefficients")
+        combine = builder.AddSystem(Multiplexer([2 * n, 6 * n]))
+        expression = builder.AddSystem(expression_system(
+            outputs=force, inputs=list(x) + list(g), name="friction"))
+        builder.ExportInput(combine.get_input_port(0), "state")
+        builder.Connect(self._coefficients.get_output_port(), combine.get_input_port(1))
+        builder.Connect(combine.get_output_port(), expression.get_input_port())
+        builder.ExportOutput(expression.get_output_port(), "generalized_force")
+        builder.BuildInto(self)
 
     @property
     def params(self) -> FrictionParams:
@@ -121,22 +138,23 @@ class JointFriction(LeafSystem):
         arrays = params.arrays(self._n)
         return np.concatenate([arrays[name] for name in FRICTION_FIELDS])
 
+    def _source_value(self, context: Context):
+        return self._coefficients.get_mutable_source_value(
+            self.GetMutableSubsystemContext(self._coefficients, context))
+
     def set_friction(self, context: Context, params: FrictionParams) -> None:
-        """Sets the coefficients in ``context`` (validated; same number of joints)."""
-        context.get_mutable_numeric_parameter(self._coefficients).SetFromVector(self._flat(params))
+        """Sets the coefficients in ``context`` (this system's; validated; same number of
+        joints)."""
+        self._source_value(context).SetFromVector(self._flat(params))
 
     def friction(self, context: Context) -> FrictionParams:
-        """The coefficients in ``context``."""
-        rows = context.get_numeric_parameter(self._coefficients).get_value().reshape(6, self._n)
+        """The coefficients in ``context`` (this system's)."""
+        source_context = self.GetSubsystemContext(self._coefficients, context)
+        rows = self._coefficients.get_source_value(source_context).get_value().reshape(6, self._n)
         return FrictionParams(**{name: list(row) for name, row in zip(FRICTION_FIELDS, rows)})
 
     def get_state_input_port(self):
-        return self._state
+        return self.get_input_port(0)
 
     def get_generalized_force_output_port(self):
-        return self._force
-
-    def _CalcForce(self, context: Context, output: BasicVector) -> None:
-        v = self._state.Eval(context)[self._n:]
-        rows = context.get_numeric_parameter(self._coefficients).get_value().reshape(6, self._n)
-        output.SetFromVector(-_friction(*rows, v))
+        return self.get_output_port(0)

@@ -183,12 +183,13 @@ class TrackingLaw(LeafSystem):
         return self._terms.Eval(context)
 
     def _state_list(self, context: Context) -> list:
-        if self.is_sampled:
+        if self._period > 0:
             return context.get_discrete_state(self._discrete_index).get_value()[: self._m].tolist()
         return context.get_continuous_state_vector().CopyToVector().tolist()
 
     def _CalcTerms(self, context: Context, value: AbstractValue) -> None:
-        extra = {name: port.Eval(context).tolist() for name, port in self._extra_inputs.items()}
+        extra = ({name: port.Eval(context).tolist() for name, port in self._extra_inputs.items()}
+                 if self._extra_inputs else {})
         value.set_value(self._calc_terms(self._state_list(context),
                                          self._estimated_state.Eval(context).tolist(),
                                          self._desired_state.Eval(context).tolist(), extra))
@@ -200,7 +201,7 @@ class TrackingLaw(LeafSystem):
             output.SetFromVector(self._control_from_state(self._state_list(context)))
 
     def DoCalcTimeDerivatives(self, context: Context, derivatives: ContinuousState) -> None:
-        if self.is_sampled:
+        if self._period > 0:
             return  # No continuous state (Drake still calls this override).
         derivatives.get_mutable_vector().SetFromVector(
             self._derivative_from_terms(self._terms.Eval(context), context))

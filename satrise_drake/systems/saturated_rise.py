@@ -122,6 +122,7 @@ class SaturatedRiseController(TrackingLaw):
         # Box on the integrated state, in the integrator's coordinates.
         self._upper = [math.tanh(b) for b in bounds] if self._tanh_coordinates else bounds
         self._lower = [-b for b in self._upper]
+        self._inner = min(self._upper)  # |x_k| < this for every k: inside the box
         x0 = self._to_state(self._initial_vector("initial_e_f", initial_e_f),
                             self._initial_vector("initial_v", initial_v))
         TrackingLaw.__init__(self, n, x0, period=period,
@@ -203,6 +204,8 @@ class SaturatedRiseController(TrackingLaw):
 
     def _clamp(self, x: list) -> list:
         """``x`` clamped to the state box (also the sampled update's projection)."""
+        if -self._inner < min(x) and max(x) < self._inner:
+            return x  # strictly inside: nothing to clamp (the common case)
         lower, upper = self._lower, self._upper
         return [lower[k] if value < lower[k] else (upper[k] if value > upper[k] else value)
                 for k, value in enumerate(x)]

@@ -7,10 +7,23 @@ velocity estimator replaces ``q'`` by its estimate from the measured positions.
 """
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, Context, EventStatus, LeafSystem, State
+from pydrake import symbolic
+from pydrake.symbolic import MakeVectorVariable
+from pydrake.systems.framework import (
+    BasicVector,
+    Context,
+    Diagram,
+    DiagramBuilder,
+    EventStatus,
+    LeafSystem,
+    State,
+)
+from pydrake.systems.primitives import Adder, Demultiplexer, LinearSystem, MatrixGain, Multiplexer
+
+from satrise_drake.systems.expressions import expression_system
 
 
-class EncoderQuantizer(LeafSystem):
+class EncoderQuantizer(Diagram):
     """Rounds positions to whole encoder counts: ``q_m = round(q / d) d``, ``d = 2 pi / N``.
 
     .. pydrake_system::
@@ -21,33 +34,37 @@ class EncoderQuantizer(LeafSystem):
         output_ports:
         - state
 
+    Drake evaluates the rounding, ``floor(q / d + 1/2) d``, in C++ (``expression_system``).
+
     Args:
         num_joints: n.
         counts_per_revolution: N per joint (614,400 on the paper's testbed).
     """
 
     def __init__(self, num_joints: int, counts_per_revolution):
-        LeafSystem.__init__(self)
+        Diagram.__init__(self)
         counts = np.broadcast_to(np.asarray(counts_per_revolution, dtype=float), (num_joints,))
         if not np.all(np.isfinite(counts)) or np.any(counts < 1):
             raise ValueError(f"encoder counts_per_revolution must be >= 1; got {counts_per_revolution!r}")
-        self._n = num_joints
+        n = num_joints
         self._step = 2 * np.pi / counts
-        self._input = self.DeclareVectorInputPort("state", 2 * num_joints)
-        self.DeclareVectorOutputPort("state", 2 * num_joints, self._CalcOutput)
+        x = MakeVectorVariable(2 * n, "x")
+        rounded = [symbolic.floor(x[i] / float(self._step[i]) + 0.5) * float(self._step[i])
+                   for i in range(n)]
+        builder = DiagramBuilder()
+        expression = builder.AddSystem(expression_system(
+            outputs=rounded + list(x[n:]), inputs=x, name="encoder_counts"))
+        builder.ExportInput(expression.get_input_port(), "state")
+        builder.ExportOutput(expression.get_output_port(), "state")
+        builder.BuildInto(self)
 
     @property
     def resolution(self) -> np.ndarray:
         """One count [rad], per joint."""
         return self._step.copy()
 
-    def _CalcOutput(self, context: Context, output: BasicVector) -> None:
-        x = self._input.Eval(context).copy()
-        x[: self._n] = np.round(x[: self._n] / self._step) * self._step
-        output.SetFromVector(x)
 
-
-class PositionNoise(LeafSystem):
+class PositionNoise(Diagram):
     """Adds zero-mean Gaussian noise to the positions, a new draw every ``period``.
 
     .. pydrake_system::
@@ -59,7 +76,10 @@ class PositionNoise(LeafSystem):
         - state
 
     The draw of sample ``k = floor(t / period)`` is a pure function of ``(seed, k)``, so the
-    system keeps no random state and a run is reproducible.
+    system keeps no random state and a run is reproducible: the draws come in blocks of
+    ``BLOCK`` samples, block ``b`` from numpy's generator seeded with ``(seed, b)``. The noise
+    is a source of time alone (one Python call per sample); Drake adds it to the state in
+    C++.
 
     Args:
         num_joints: n.
@@ -68,8 +88,10 @@ class PositionNoise(LeafSystem):
         seed: any non-negative integer.
     """
 
+    BLOCK = 4096
+
     def __init__(self, num_joints: int, std_rad, period: float, seed: int = 0):
-        LeafSystem.__init__(self)
+        Diagram.__init__(self)
         std = np.broadcast_to(np.asarray(std_rad, dtype=float), (num_joints,))
         if not np.all(np.isfinite(std)) or np.any(std < 0):
             raise ValueError(f"position noise std must be finite and >= 0; got {std_rad!r}")
@@ -77,22 +99,44 @@ class PositionNoise(LeafSystem):
             raise ValueError(f"position noise period must be positive; got {period}")
         if int(seed) != seed or seed < 0:
             raise ValueError(f"noise seed must be a non-negative integer; got {seed!r}")
-        self._n = num_joints
-        self._std = std.copy()
-        self._period = float(period)
-        self._seed = int(seed)
-        self._input = self.DeclareVectorInputPort("state", 2 * num_joints)
-        self.DeclareVectorOutputPort("state", 2 * num_joints, self._CalcOutput)
+        n = num_joints
+        self._noise = _NoiseSource(std.copy(), float(period), int(seed))
+        builder = DiagramBuilder()
+        builder.AddSystem(self._noise)
+        total = builder.AddSystem(Adder(2, 2 * n))
+        builder.ExportInput(total.get_input_port(0), "state")
+        builder.Connect(self._noise.get_output_port(), total.get_input_port(1))
+        builder.ExportOutput(total.get_output_port(), "state")
+        builder.BuildInto(self)
 
     def draw(self, t: float) -> np.ndarray:
         """The noise added at time t (constant over each period)."""
-        k = int(np.floor(t / self._period + 1e-9))
-        return self._std * np.random.default_rng([self._seed, k]).standard_normal(self._n)
+        return self._noise.draw(t)
 
-    def _CalcOutput(self, context: Context, output: BasicVector) -> None:
-        x = self._input.Eval(context).copy()
-        x[: self._n] += self.draw(context.get_time())
-        output.SetFromVector(x)
+
+class _NoiseSource(LeafSystem):
+    """``[std * w_k, 0]`` with ``w_k`` standard normal, ``k = floor(t / period)``."""
+
+    def __init__(self, std: np.ndarray, period: float, seed: int):
+        LeafSystem.__init__(self)
+        self._std, self._period, self._seed = std, period, seed
+        self._n = std.size
+        # The last block of draws: a memo of the pure function (seed, k) -> w_k, not state.
+        self._block_index, self._block = -1, None
+        self.DeclareVectorOutputPort("noise", 2 * self._n, self._CalcNoise,
+                                     prerequisites_of_calc={self.time_ticket()})
+
+    def draw(self, t: float) -> np.ndarray:
+        k = int(np.floor(t / self._period + 1e-9))
+        block, offset = divmod(k, PositionNoise.BLOCK)
+        if block != self._block_index:
+            self._block = self._std * np.random.default_rng(
+                [self._seed, block]).standard_normal((PositionNoise.BLOCK, self._n))
+            self._block_index = block
+        return self._block[offset].copy()
+
+    def _CalcNoise(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(np.concatenate([self.draw(context.get_time()), np.zeros(self._n)]))
 
 
 def butterworth_coefficients(cutoff_hz: float, damping: float, period: float):
@@ -113,7 +157,16 @@ def butterworth_coefficients(cutoff_hz: float, damping: float, period: float):
     return b, a
 
 
-class BackwardDifferenceVelocity(LeafSystem):
+def biquad_state_space(b, a):
+    """``(A, B, C, D)`` of the biquad ``(b0 + b1 z^-1 + b2 z^-2) / (1 + a1 z^-1 + a2 z^-2)``
+    (transposed direct form II: ``y_k = b0 u_k + s1_k``, ``s1_{k+1} = (b1 - a1 b0) u_k - a1
+    s1_k + s2_k``, ``s2_{k+1} = (b2 - a2 b0) u_k - a2 s1_k``; zero state is rest)."""
+    return (np.array([[-a[1], 1.0], [-a[2], 0.0]]),
+            np.array([[b[1] - a[1] * b[0]], [b[2] - a[2] * b[0]]]),
+            np.array([[1.0, 0.0]]), np.array([[b[0]]]))
+
+
+class BackwardDifferenceVelocity(Diagram):
     """Velocity from sampled positions: ``(q_k - q_{k-1}) / T``, optionally low-passed.
 
     .. pydrake_system::
@@ -127,9 +180,11 @@ class BackwardDifferenceVelocity(LeafSystem):
     The output is ``[q, v_hat]``: the input's positions and the estimate. The estimate at
     sample ``k`` uses the positions read at ``t_k`` (direct feedthrough) and those stored at
     ``t_{k-1}``, so a controller sampled at the same instants sees no extra delay; the
-    second-order low-pass ``w^2 / (s^2 + 2 zeta w s + w^2)`` (bilinear transform, direct form
-    I) is optional. Its stored values change only at the samples; the output is meant to be
-    read there (by controllers sampled at the same period).
+    second-order low-pass ``w^2 / (s^2 + 2 zeta w s + w^2)`` (bilinear transform, as a
+    discrete Drake ``LinearSystem`` of period T) is optional. The stored positions start at
+    the first reading (no spurious velocity at t = 0) and change only at the samples; the
+    output is meant to be read there (by controllers sampled at the same period). The
+    difference and the filter are Drake systems in C++; only storing the reading is Python.
 
     Args:
         num_joints: n.
@@ -140,50 +195,53 @@ class BackwardDifferenceVelocity(LeafSystem):
 
     def __init__(self, num_joints: int, period: float, cutoff_hz: float | None = None,
                  damping: float = 1 / np.sqrt(2)):
-        LeafSystem.__init__(self)
+        Diagram.__init__(self)
         if not (period > 0 and np.isfinite(period)):
             raise ValueError(f"velocity estimator period must be positive; got {period}")
         n = num_joints
-        self._n = n
-        self._period = float(period)
         self._filtered = bool(cutoff_hz)
-        self._b, self._a = (butterworth_coefficients(cutoff_hz, damping, period)
-                            if self._filtered else (np.array([1.0, 0, 0]), np.array([1.0, 0, 0])))
-        self._input = self.DeclareVectorInputPort("state", 2 * n)
-        # [q_{k-1}, raw_{k-1}, raw_{k-2}, est_{k-1}, est_{k-2}], per joint.
-        self._memory = self.DeclareDiscreteState(np.zeros(5 * n))
-        self.DeclareInitializationUnrestrictedUpdateEvent(self._Initialize)
-        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._Update)
-        self.DeclareVectorOutputPort("state", 2 * n, self._CalcOutput)
+        builder = DiagramBuilder()
+        split = builder.AddSystem(Demultiplexer([n, n]))
+        builder.ExportInput(split.get_input_port(), "state")
+        positions = split.get_output_port(0)
+        memory = builder.AddSystem(_LastSample(n, float(period)))
+        builder.Connect(positions, memory.get_input_port())
+        pair = builder.AddSystem(Multiplexer([n, n]))
+        builder.Connect(positions, pair.get_input_port(0))
+        builder.Connect(memory.get_output_port(), pair.get_input_port(1))
+        identity = np.eye(n) / period
+        difference = builder.AddSystem(MatrixGain(np.hstack([identity, -identity])))
+        builder.Connect(pair.get_output_port(), difference.get_input_port())
+        estimate = difference.get_output_port()
+        if self._filtered:
+            b, a = butterworth_coefficients(cutoff_hz, damping, period)
+            blocks = biquad_state_space(b, a)
+            matrices = [np.kron(np.eye(n), block) for block in blocks]
+            low_pass = builder.AddSystem(LinearSystem(*matrices, time_period=period))
+            builder.Connect(estimate, low_pass.get_input_port())
+            estimate = low_pass.get_output_port()
+        out = builder.AddSystem(Multiplexer([n, n]))
+        builder.Connect(positions, out.get_input_port(0))
+        builder.Connect(estimate, out.get_input_port(1))
+        builder.ExportOutput(out.get_output_port(), "state")
+        builder.BuildInto(self)
 
-    def _estimate(self, q: np.ndarray, memory: np.ndarray):
-        n = self._n
-        q_prev, raw1, raw2, est1, est2 = (memory[i * n:(i + 1) * n] for i in range(5))
-        raw = (q - q_prev) / self._period
-        b, a = self._b, self._a
-        est = b[0] * raw + b[1] * raw1 + b[2] * raw2 - a[1] * est1 - a[2] * est2
-        return raw, est
 
-    def _CalcOutput(self, context: Context, output: BasicVector) -> None:
-        q = self._input.Eval(context)[: self._n]
-        memory = context.get_discrete_state(self._memory).get_value()
-        _, est = self._estimate(q, memory)
-        output.SetFromVector(np.concatenate([q, est]))
+class _LastSample(LeafSystem):
+    """The input as read at the last sample ``t_k = k T``: ``q_{k-1}`` until the update at
+    ``t_k`` (which the other systems sampled at ``t_k`` read before it), starting at the
+    first reading."""
 
-    def _Initialize(self, context: Context, state: State) -> EventStatus:
-        """Starts at rest on the first reading: no spurious velocity at t = 0."""
-        q = self._input.Eval(context)[: self._n]
-        state.get_mutable_discrete_state(self._memory).SetFromVector(
-            np.concatenate([q, np.zeros(4 * self._n)]))
-        return EventStatus.Succeeded()
+    def __init__(self, size: int, period: float):
+        LeafSystem.__init__(self)
+        self._input = self.DeclareVectorInputPort("value", size)
+        self._stored = self.DeclareDiscreteState(size)
+        self.DeclareInitializationDiscreteUpdateEvent(self._Store)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._Store)
+        self.DeclareStateOutputPort("last_sample", self._stored)
 
-    def _Update(self, context: Context, state: State) -> EventStatus:
-        n = self._n
-        q = self._input.Eval(context)[:n]
-        memory = context.get_discrete_state(self._memory).get_value()
-        raw, est = self._estimate(q, memory)
-        state.get_mutable_discrete_state(self._memory).SetFromVector(
-            np.concatenate([q, raw, memory[n:2 * n], est, memory[3 * n:4 * n]]))
+    def _Store(self, context: Context, discrete_state) -> EventStatus:
+        discrete_state.get_mutable_vector(self._stored).SetFromVector(self._input.Eval(context))
         return EventStatus.Succeeded()
 
 

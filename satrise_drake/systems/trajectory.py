@@ -1,11 +1,14 @@
 """The desired trajectory of section VI with analytic derivatives (Assumption 2)."""
 
-import math
 from dataclasses import dataclass, field
 from math import comb
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, Context, LeafSystem
+from pydrake import symbolic
+from pydrake.symbolic import Variable
+from pydrake.systems.framework import Diagram, DiagramBuilder
+
+from satrise_drake.systems.expressions import expression_system
 
 from satrise_drake.systems.per_joint import per_joint_arrays
 
@@ -41,7 +44,23 @@ class TrajectoryParams:
         return out
 
 
-class DesiredTrajectory(LeafSystem):
+def _closed_form(t, offset, amplitude, omega, ramp, sin, cos, exp):
+    """``(q_d, q_d', q_d'')`` of one joint, factored: with ``f = offset + amplitude sin(w t)``
+    and ``g = 1 - h``, ``h = exp(-c t^3)``, ``q_d^(k) = sum_j C(k, j) f^(j) g^(k-j)``, where
+    ``g' = 3 c t^2 h`` and ``g'' = (6 c t - 9 c^2 t^4) h``. Each of sin, cos and exp appears
+    once per term (Drake's expressions are evaluated as written, without shared terms)."""
+    phase = omega * t
+    h = exp(-ramp * (t * t * t))
+    f0 = offset + amplitude * sin(phase)
+    f1 = amplitude * omega * cos(phase)
+    f2 = -amplitude * omega * omega * sin(phase)
+    g0 = 1.0 - h
+    g1 = 3.0 * ramp * (t * t) * h
+    g2 = (6.0 * ramp * t - 9.0 * ramp * ramp * (t * t * t * t)) * h
+    return f0 * g0, f1 * g0 + f0 * g1, f2 * g0 + 2.0 * f1 * g1 + f0 * g2
+
+
+class DesiredTrajectory(Diagram):
     """Source of section VI's desired trajectory and its derivatives.
 
     .. pydrake_system::
@@ -51,7 +70,8 @@ class DesiredTrajectory(LeafSystem):
         - desired_state
         - desired_acceleration
 
-    ``desired_state`` is ``[q_d, q_d']`` and ``desired_acceleration`` is ``q_d''`` (radians).
+    ``desired_state`` is ``[q_d, q_d']`` and ``desired_acceleration`` is ``q_d''`` (radians),
+    closed-form expressions of time that Drake evaluates in C++ (``expression_system``).
     ``derivative(t, k)`` gives ``q_d^(k)`` for k = 0..4 in closed form, the derivatives that
     Assumption 2 requires to exist and be bounded.
 
@@ -62,22 +82,27 @@ class DesiredTrajectory(LeafSystem):
     MAX_ORDER = 4
 
     def __init__(self, params: TrajectoryParams | None = None):
-        LeafSystem.__init__(self)
+        Diagram.__init__(self)
         self._params = params or TrajectoryParams()
         a = self._params.arrays()
         self._offset = np.radians(a["offset_deg"])
         self._amplitude = np.radians(a["amplitude_deg"])
         self._omega = a["frequency_rad_s"]
         self._ramp = a["ramp_per_s3"]
-        self._per_joint = [tuple(map(float, row)) for row in
-                           zip(self._offset, self._amplitude, self._omega, self._ramp)]
         n = self._params.num_joints
         self._n = n
-        self._state = self.DeclareVectorOutputPort(
-            "desired_state", 2 * n, self._CalcState, prerequisites_of_calc={self.time_ticket()})
-        self._acceleration = self.DeclareVectorOutputPort(
-            "desired_acceleration", n, self._CalcAcceleration,
-            prerequisites_of_calc={self.time_ticket()})
+        t = Variable("t")
+        terms = [_closed_form(t, *map(float, row), symbolic.sin, symbolic.cos, symbolic.exp)
+                 for row in zip(self._offset, self._amplitude, self._omega, self._ramp)]
+        builder = DiagramBuilder()
+        state = builder.AddSystem(expression_system(
+            time=t, outputs=[q for q, _, _ in terms] + [qd for _, qd, _ in terms],
+            name="desired_state"))
+        acceleration = builder.AddSystem(expression_system(
+            time=t, outputs=[qdd for _, _, qdd in terms], name="desired_acceleration"))
+        builder.ExportOutput(state.get_output_port(), "desired_state")
+        builder.ExportOutput(acceleration.get_output_port(), "desired_acceleration")
+        builder.BuildInto(self)
 
     @property
     def params(self) -> TrajectoryParams:
@@ -88,10 +113,10 @@ class DesiredTrajectory(LeafSystem):
         return self._n
 
     def get_desired_state_output_port(self):
-        return self._state
+        return self.get_output_port(0)
 
     def get_desired_acceleration_output_port(self):
-        return self._acceleration
+        return self.get_output_port(1)
 
     def derivatives(self, t: float, max_order: int = MAX_ORDER) -> np.ndarray:
         """Rows k = 0..max_order of ``q_d^(k)(t)`` [rad/s^k], shape (max_order+1, n).
@@ -127,20 +152,5 @@ class DesiredTrajectory(LeafSystem):
         return (1.0 + margin) * peaks
 
     def state(self, t: float) -> np.ndarray:
-        """``[q_d(t), q_d'(t)]``: rows 0 and 1 of ``derivatives`` written out per joint in
-        scalar arithmetic, since this is evaluated at every distinct time the integrator
-        visits (a quarter of the cost of the array form for a few joints)."""
-        q, qd = [], []
-        for offset, amplitude, omega, ramp in self._per_joint:
-            phase = omega * t
-            h = math.exp(-ramp * t * t * t)
-            f0 = offset + amplitude * math.sin(phase)
-            q.append(f0 * (1.0 - h))
-            qd.append(amplitude * omega * math.cos(phase) * (1.0 - h) + f0 * 3.0 * ramp * t * t * h)
-        return np.array(q + qd)
-
-    def _CalcState(self, context: Context, output: BasicVector) -> None:
-        output.SetFromVector(self.state(context.get_time()))
-
-    def _CalcAcceleration(self, context: Context, output: BasicVector) -> None:
-        output.SetFromVector(self.derivatives(context.get_time(), 2)[2])
+        """``[q_d(t), q_d'(t)]``, what ``desired_state`` outputs at ``t``."""
+        return self.derivatives(t, 1).reshape(-1)
