@@ -19,7 +19,11 @@ from pathlib import Path
 import numpy as np
 
 from satrise_drake.assembly.scenario import load_scenario
-from satrise_drake.bench.costs import controller_cost_us, loop_derivative_cost_us
+from satrise_drake.bench.costs import (
+    controller_cost_us,
+    loop_breakdown_us,
+    loop_derivative_cost_us,
+)
 from satrise_drake.bench.variants import (
     DRAKE_VARIANTS,
     measure_drake,
@@ -113,6 +117,15 @@ def _cost_lines(results: dict) -> list[str]:
         lines.append(f"One derivative evaluation of the whole closed loop: {loop['loop_us']:.1f} us, "
                      f"{loop['ratio']:.1f} times one of the MultibodyPlant alone "
                      f"({loop['plant_us']:.1f} us).")
+        parts = loop.get("parts")
+        if parts:
+            lines.append(
+                f"What each part adds to one evaluation (the loop with and without it, "
+                f"{parts['loop_us']:.1f} us in all): the saturated RISE law (Python) "
+                f"{parts['law_us']:.1f} us, the friction {parts['friction_us']:.1f}, the "
+                f"desired trajectory {parts['trajectory_us']:.1f}, the inertia shaping "
+                f"{parts['shaping_us']:.1f} (Drake SymbolicVectorSystems, C++); the plant with "
+                f"the saturation and constant inputs {parts['plant_and_saturation_us']:.1f}.")
     c = results["controller_cost"]
     lines.append(
         f"One controller evaluation: {c['sampled_us_per_sample']:.0f} us per 1 kHz sample "
@@ -214,6 +227,7 @@ def main(argv=None) -> int:
     variants.append(peer)
     log("per-evaluation costs ...")
     loop_cost = loop_derivative_cost_us(scenario)
+    loop_cost["parts"] = loop_breakdown_us(scenario)
     rows = [v.to_dict() for v in variants]
     by_name = {row["variant"]: row for row in rows}
     targets = [

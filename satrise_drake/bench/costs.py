@@ -75,6 +75,75 @@ def loop_derivative_cost_us(scenario: Scenario, *, samples: int = 2000) -> dict:
     return {"loop_us": loop_us, "plant_us": plant_us, "ratio": loop_us / plant_us}
 
 
+def _loop_step(scenario: Scenario, *, law=True, friction=True, trajectory=True, shaping=True,
+               samples: int = 2000):
+    """One derivative evaluation (a callable of the sample index) of the paper loop with the
+    parts not wanted replaced by constant C++ sources: what each part costs is the
+    difference (``loop_breakdown_us``)."""
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource, Saturation
+
+    from satrise_drake.assembly.controllers import controller_spec
+    from satrise_drake.systems.friction import JointFriction
+    from satrise_drake.systems.inertia_shaping import InertiaShaping
+    from satrise_drake.systems.trajectory import DesiredTrajectory
+
+    builder = DiagramBuilder()
+    plant = load_arm(scenario.model, builder)
+    n = plant.num_velocities()
+    state = plant.get_state_output_port()
+    desired = (builder.AddSystem(DesiredTrajectory(scenario.trajectory)).get_output_port(0)
+               if trajectory else builder.AddSystem(ConstantVectorSource(np.zeros(2 * n)))
+               .get_output_port())
+    if law:
+        controller = builder.AddSystem(controller_spec("saturated-rise").make(scenario))
+        builder.Connect(state, controller.get_estimated_state_input_port())
+        builder.Connect(desired, controller.get_desired_state_input_port())
+        control = controller.get_control_output_port()
+    else:
+        control = builder.AddSystem(ConstantVectorSource(np.ones(n))).get_output_port()
+    if shaping:
+        shaper = builder.AddSystem(InertiaShaping(plant))
+        builder.Connect(state, shaper.get_estimated_state_input_port())
+        builder.Connect(control, shaper.get_control_input_port())
+        control = shaper.get_generalized_force_output_port()
+    limits = np.asarray(scenario.torque_limits_nm, dtype=float)
+    saturation = builder.AddSystem(Saturation(-limits, limits))
+    builder.Connect(control, saturation.get_input_port())
+    builder.Connect(saturation.get_output_port(), plant.get_actuation_input_port())
+    if friction:
+        joint_friction = builder.AddSystem(JointFriction(scenario.friction))
+        builder.Connect(state, joint_friction.get_state_input_port())
+        force = joint_friction.get_generalized_force_output_port()
+    else:
+        force = builder.AddSystem(ConstantVectorSource(np.zeros(n))).get_output_port()
+    builder.Connect(force, plant.get_applied_generalized_force_input_port())
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    derivatives = diagram.AllocateTimeDerivatives()
+    rng = np.random.default_rng(1)
+    times = rng.uniform(0.0, scenario.duration_s, samples)
+    states = rng.uniform(-0.95, 0.95, (samples, context.num_continuous_states()))
+
+    def step(k):
+        context.SetTimeAndContinuousState(times[k], states[k])
+        diagram.CalcTimeDerivatives(context, derivatives)
+    return step
+
+
+def loop_breakdown_us(scenario: Scenario, *, samples: int = 2000) -> dict:
+    """What each part of the closed loop adds to one derivative evaluation [us]: the loop's
+    cost with and without it (replaced by a constant C++ source), measured in turns."""
+    parts = ("law", "friction", "trajectory", "shaping")
+    steps = [_loop_step(scenario, samples=samples)]
+    steps += [_loop_step(scenario, samples=samples, **{part: False}) for part in parts]
+    steps.append(_loop_step(scenario, samples=samples, **{part: False for part in parts}))
+    full, *without, bare = _best_us(steps, samples)
+    out = {"loop_us": full, "plant_and_saturation_us": bare}
+    out.update({f"{part}_us": full - cost for part, cost in zip(parts, without)})
+    return out
+
+
 def controller_cost_us(scenario: Scenario, *, samples: int = 2000,
                        sampled_period_s: float = 1e-3) -> dict:
     """Microseconds per controller evaluation, the saturated RISE law alone with fixed
