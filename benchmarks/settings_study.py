@@ -43,8 +43,8 @@ def main() -> None:
     rows = []
     for integrator, accuracy, resolution in GRID:
         s = copy.deepcopy(scenario)
-        s.simulation.integrator = integrator
-        s.simulation.accuracy = accuracy
+        s.simulation.simulator.integration_scheme = integrator
+        s.simulation.simulator.accuracy = accuracy
         s.simulation.switch_resolution_s = resolution
         run = simulate(s)
         deviation = max_deviation_deg(run["e1"], reference) if run.summary.all_finite else float("nan")
@@ -58,7 +58,7 @@ def main() -> None:
         "",
         (f"Paper scenario, {scenario.duration_s:g} s, saturated RISE; deviation = max |e1 - e1_ref| "
          "on the 1 ms grid against the benchmark's continuous reference. Default: "
-         f"{default.integrator}, accuracy {default.accuracy:g}, switch resolution "
+         f"{default.simulator.integration_scheme}, accuracy {default.simulator.accuracy:g}, switch resolution "
          f"{default.switch_resolution_s:g} s. Wall times are of one shared machine: compare "
          "them within this table only."),
         "",

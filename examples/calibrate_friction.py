@@ -11,7 +11,7 @@ closed loop reproduces the published RMS torques:
 
 1. a first guess from inverse dynamics along q_d over the steady state
    (tau = M(q_d) q_d'' + C(q_d, q_d') q_d' + s F(q_d'), solved for s per joint);
-2. the authority check of the facts (section 6): sup |q_d'' + M^-1 (C q_d' + F)| must stay
+2. the authority check (README, "The arm"): sup |q_d'' + M^-1 (C q_d' + F)| must stay
    below gamma1, or the joint cannot be held;
 3. closed-loop refinement: simulate the paper scenario, s_i <- s_i * target_i / measured_i,
    until every RMS torque is within --tolerance.

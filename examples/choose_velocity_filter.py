@@ -1,7 +1,7 @@
 """Chooses the velocity filter's cut-off of the hardware scenario from the sensor alone.
 
 The authors' real-time program estimates velocity by backward difference through a
-second-order Butterworth low-pass (facts, section 3); its cut-off was never published. A
+second-order Butterworth low-pass; its cut-off was never published. A
 cut-off too low delays the estimate (a lag of about ``sqrt(2) / (2 pi f_c)`` seconds), one too
 high passes the differentiated encoder and noise steps. This script picks it the way a sensor
 engineer would, without looking at any controller: it runs the scenario's own sensor chain
@@ -24,8 +24,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from satrise_drake.assembly import load_scenario
+from satrise_drake.assembly.experiment import make_sensors
 from satrise_drake.runs.metrics import rms, steady_state_mask
-from satrise_drake.runs.simulate import make_sensors
 from satrise_drake.systems import DesiredTrajectory
 
 

@@ -1,7 +1,8 @@
-# The experiment of section VI as it ran on the hardware (facts, section 3): the
-# paper-experiment scenario with every controller sampled at 1 kHz (trapezoidal rule, zero-
-# order hold on the torque), encoders of 614,400 counts per revolution, velocity by backward
-# difference through a second-order Butterworth low-pass, and Gaussian position noise.
+# The experiment of section VI as it ran on the hardware (README, "The loop as it ran on
+# hardware"): the paper-experiment scenario with every controller sampled at 1 kHz
+# (trapezoidal rule, zero-order hold on the torque), encoders of 614,400 counts per
+# revolution, velocity by backward difference through a second-order Butterworth low-pass,
+# and Gaussian position noise.
 # The filter's cut-off and the noise level were never published. Noise: one count. Cut-off:
 # 170 Hz, the lowest RMS error of the velocity estimate along q_d for this encoder, noise and
 # period (examples/choose_velocity_filter.py; no controller involved).
@@ -52,9 +53,12 @@ sensors:
   position_noise_std_rad: 1.0e-5
   noise_seed: 1
 simulation:
-  integrator: runge_kutta3
-  accuracy: 1.0e-4
-  max_step_s: 2.0e-3
+  # Drake's SimulatorConfig.
+  simulator:
+    integration_scheme: runge_kutta3
+    accuracy: 1.0e-4
+    max_step_size: 2.0e-3
+    use_error_control: true
   switch_resolution_s: 1.0e-4
   log_period_s: 1.0e-3
 # The baselines' fair gains of paper-experiment (the continuous scenario), found there by

@@ -45,9 +45,12 @@ saturated_rise:
     v_bound: .inf
   sign_mode: witness
 simulation:
-  integrator: runge_kutta3
-  accuracy: 1.0e-4
-  max_step_s: 2.0e-3
+  # Drake's SimulatorConfig.
+  simulator:
+    integration_scheme: runge_kutta3
+    accuracy: 1.0e-4
+    max_step_size: 2.0e-3
+    use_error_control: true
   switch_resolution_s: 1.0e-4
   log_period_s: 1.0e-3
 # The baselines' fair gains, found by `satrise-drake tune --controller NAME` (its compass

@@ -8,10 +8,11 @@ import math
 import os
 import sys
 
-from satrise_drake.assembly.controllers import CONTROLLERS
+from satrise_drake.assembly.controllers import controller_names, tunable_controllers
+from satrise_drake.assembly.gain_space import SPEEDS
 from satrise_drake.assembly.scenario import DEFAULT_SCENARIO, load_scenario, shipped_scenarios
-from satrise_drake.studies.gain_space import SEARCHABLE, SPEEDS
 from satrise_drake.studies.tune import SAMPLERS
+from satrise_drake.systems.saturated_rise import SIGN_MODES
 
 PROG = "satrise-drake"
 
@@ -90,13 +91,13 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--scenario", default=DEFAULT_SCENARIO,
                      help=f"shipped scenario name or YAML file (default {DEFAULT_SCENARIO}; "
                           f"shipped: {', '.join(shipped_scenarios())})")
-    sim.add_argument("--controller", default="saturated-rise", choices=sorted(CONTROLLERS),
+    sim.add_argument("--controller", default="saturated-rise", choices=controller_names(),
                      help="controller name (default saturated-rise)")
     sim.add_argument("--duration", type=_positive_float, metavar="S",
                      help="simulated time [s] (default: the scenario's)")
     sim.add_argument("--gains", metavar="FILE",
                      help="a gains file (as `tune` writes) applied to the scenario")
-    sim.add_argument("--sign-mode", choices=("witness", "plain"),
+    sim.add_argument("--sign-mode", choices=SIGN_MODES,
                      help="saturated RISE: sgn(e2) as a witness-switched mode or evaluated "
                           "inside the derivative (default: the scenario's)")
     sim.add_argument("--out", required=True, metavar="DIR", help="output folder")
@@ -151,7 +152,7 @@ def _parser() -> argparse.ArgumentParser:
     cluster_options(swp)
 
     tun = commands.add_parser("tune", help="a baseline's gains by a seeded search, trials on Dask")
-    tun.add_argument("--controller", required=True, choices=SEARCHABLE)
+    tun.add_argument("--controller", required=True, choices=tunable_controllers())
     tun.add_argument("--scenario", nargs="+", default=[DEFAULT_SCENARIO], metavar="NAME_OR_FILE",
                      help="one or more scenarios; the objective sums over them")
     tun.add_argument("--out", required=True, metavar="DIR", help="output folder")
@@ -171,7 +172,7 @@ def _parser() -> argparse.ArgumentParser:
     cluster_options(tun)
 
     reg = commands.add_parser("region", help="the empirical region of attraction")
-    reg.add_argument("--controller", required=True, choices=sorted(CONTROLLERS))
+    reg.add_argument("--controller", required=True, choices=controller_names())
     reg.add_argument("--scenario", default=DEFAULT_SCENARIO, metavar="NAME_OR_FILE")
     reg.add_argument("--out", required=True, metavar="DIR", help="output folder")
     reg.add_argument("--points", type=_positive_int, default=9,

@@ -98,6 +98,7 @@ def listening(ports):
     return open_ports
 
 
+@pytest.mark.slow
 def test_cli_html_leaves_no_server_behind(tmp_path):
     ports = range(7000, 7010)
     before = listening(ports)

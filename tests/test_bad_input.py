@@ -1,4 +1,4 @@
-"""Section 3 of the hardware issue: every bad input is one line, a nonzero exit, no output."""
+"""Every bad input is one line, a nonzero exit, and no output left behind."""
 
 import json
 import os

@@ -81,6 +81,7 @@ def adaptive(gains=None, limits=LIMITS):
     return AdaptiveBoundedTorqueController(gains or AdaptiveGains(), limits, bounds[1], bounds[2])
 
 
+@pytest.mark.slow
 def test_adaptive_law_and_projection():
     controller = adaptive()
     context = controller.CreateDefaultContext()
@@ -106,6 +107,7 @@ def test_adaptive_law_and_projection():
     np.testing.assert_allclose(controller.get_theta_hat_output_port().Eval(context), inward)
 
 
+@pytest.mark.slow
 def test_adaptive_bound_is_computed_and_enforced():
     controller = adaptive()
     bounds = DesiredTrajectory().derivative_bounds(30.0)
@@ -122,6 +124,7 @@ def test_adaptive_bound_is_computed_and_enforced():
         adaptive(AdaptiveGains(theta_lower=[2.0, 0.0, 0.0, 0.0, 0.0]))
 
 
+@pytest.mark.slow
 def test_adaptive_bound_holds_and_estimates_stay_in_the_box_along_a_run():
     scenario = load_scenario()
     run = simulate(scenario, "adaptive-bounded", duration_s=6.0)

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from satrise_drake.assembly import load_scenario
+from satrise_drake.assembly.experiment import build_experiment
 from satrise_drake.bench.__main__ import main as bench_main
 from satrise_drake.bench.peer import PaperLoopRhs, run_peer
 from satrise_drake.bench.variants import max_deviation_deg, reference_e1
 from satrise_drake.runs import simulate
-from satrise_drake.runs.simulate import build_experiment
 
 pytest.importorskip("scipy")
 
@@ -55,6 +55,7 @@ def test_peer_right_hand_side_is_the_drake_diagram():
     assert saturated > 0  # the torque limits were exercised too
 
 
+@pytest.mark.slow
 def test_peer_run_tracks_the_drake_run():
     scenario = load_scenario()
     drake = simulate(scenario, duration_s=1.0)
@@ -81,6 +82,7 @@ def test_reference_is_stored_and_renewed_with_the_scenario(tmp_path):
         reference_e1(scenario, "exact", tmp_path)
 
 
+@pytest.mark.slow
 def test_bench_writes_its_table(tmp_path, capsys):
     assert bench_main(["--duration", "0.3", "--no-sweep", "--out", str(tmp_path)]) == 0
     results = json.loads((tmp_path / "results.json").read_text())
@@ -111,6 +113,7 @@ def test_bench_writes_its_table(tmp_path, capsys):
     assert "--duration must be positive" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_sweep_throughput_runs_on_one_and_two_workers():
     pytest.importorskip("dask.distributed")
     from satrise_drake.bench.__main__ import sweep_throughput

@@ -27,6 +27,7 @@ def test_simulate_writes_every_file(tmp_path, capsys):
     assert json.loads(capsys.readouterr().out) == summary
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("controller", ["pid-antiwindup", "adaptive-bounded"])
 def test_simulate_accepts_every_controller(tmp_path, capsys, controller):
     out = tmp_path / controller

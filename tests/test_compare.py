@@ -2,6 +2,7 @@ import json
 import os
 
 import numpy as np
+import pytest
 from helpers import SUMMARY_KEYS
 
 from satrise_drake.cli import main
@@ -9,6 +10,7 @@ from satrise_drake.outputs.comparison import comparison_markdown
 from satrise_drake.runs.run import Run, Summary
 
 
+@pytest.mark.slow
 def test_short_compare_run(tmp_path, capsys):
     out = tmp_path / "cmp"
     assert main(["compare", "--duration", "1.0", "--out", str(out), "--quiet"]) == 0

@@ -5,10 +5,12 @@ import runpy
 import sys
 
 import numpy as np
+import pytest
 
 EXAMPLES = os.path.join(os.path.dirname(__file__), os.pardir, "examples")
 
 
+@pytest.mark.slow
 def test_custom_diagram_example_tracks(capsys):
     module = runpy.run_path(os.path.join(EXAMPLES, "custom_diagram.py"))
     e1 = module["main"](["--duration", "4.0"])

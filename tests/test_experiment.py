@@ -35,6 +35,7 @@ def paper_run():
     return simulate(load_scenario(), duration_s=14.0)
 
 
+@pytest.mark.slow
 def test_paper_experiment_reaches_steady_state(paper_run):
     s = paper_run.summary
     assert s.all_finite
@@ -48,6 +49,7 @@ def test_paper_experiment_reaches_steady_state(paper_run):
     assert np.all(np.abs(paper_run["u"]) <= [52.0, 13.0])
 
 
+@pytest.mark.slow
 def test_plain_sign_form_agrees_with_the_witness_form():
     scenario = load_scenario()
     witness = simulate(scenario, duration_s=1.5)

@@ -2,12 +2,11 @@
 
 import numpy as np
 import pytest
+from helpers import chain_urdf
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-
-from helpers import chain_urdf
 
 from satrise_drake.assembly import add_tracking_loop
 from satrise_drake.runs import configure_simulator
@@ -52,6 +51,7 @@ def close_loop(n, duration, q0_offset):
     return e1, tau, limits, loop.controller.switch_counts(controller_context)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n", [1, 3])
 def test_loop_tracks_on_other_arms(n):
     e1, tau, limits, switches = close_loop(n, duration=4.0, q0_offset=0.5)

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "data"))
-from make_loop_derivatives import CASES, scenario_for  # noqa: E402
+from make_loop_derivatives import CASES, scenario_for
 
-from satrise_drake.runs.simulate import build_experiment  # noqa: E402
+from satrise_drake.assembly.experiment import build_experiment
 
 DATA = np.load(os.path.join(os.path.dirname(__file__), "data", "loop_derivatives.npz"))
 

@@ -7,10 +7,11 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from satrise_drake.assembly import controller_spec, load_arm, load_scenario
+from satrise_drake.assembly.experiment import attach_payload, build_experiment
 from satrise_drake.cli import main
 from satrise_drake.runs import simulate
 from satrise_drake.runs.robustness import load_cases
-from satrise_drake.runs.simulate import attach_payload, build_experiment, make_simulator
+from satrise_drake.runs.simulate import make_simulator
 from satrise_drake.systems import InertiaShaping
 from satrise_drake.systems.disturbance import DisturbanceTorque
 from satrise_drake.systems.sensors import PositionFreeze
@@ -41,6 +42,7 @@ def test_disturbance_reaches_the_plant():
     np.testing.assert_allclose(run["q"][-1], expected, rtol=0.05)
 
 
+@pytest.mark.slow
 def test_inertia_mismatch_scales_m_hat_and_the_adaptive_box():
     plant = load_arm("two_link_arm.urdf")
     shaping = InertiaShaping(plant, inertia_scale=1.2)
@@ -65,7 +67,7 @@ def test_payload_adds_a_point_mass_to_link_2():
     plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
     plant.SetPositions(plant_context, [0.0, 0.0])
     before = plant.CalcMassMatrix(plant_context)
-    attach_payload(experiment, simulator.get_mutable_context())
+    attach_payload(experiment, simulator.get_mutable_context(), scenario)
     after = plant.CalcMassMatrix(plant_context)
     # a point mass m at distance d on link 2, with l1 = 0.4 and q2 = 0:
     m, d, l1 = 0.5, 0.35, 0.4

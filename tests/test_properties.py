@@ -1,6 +1,7 @@
 """Property-based tests over random states, desired states and gains (hypothesis)."""
 
 import numpy as np
+import pytest
 from helpers import fixed
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -81,6 +82,7 @@ def test_saturation_block_output_within_limits(value):
 @settings(max_examples=4, deadline=None)
 @given(offset=st.lists(st.floats(-40, 40), min_size=2, max_size=2),
        controller=st.sampled_from(["saturated-rise", "pid-antiwindup", "adaptive-bounded"]))
+@pytest.mark.slow
 def test_sampled_and_continuous_agree_as_the_period_shrinks(offset, controller):
     scenario = load_scenario()
     scenario.initial_position_deg = offset

@@ -55,6 +55,7 @@ def test_sampled_rise_update_is_the_trapezoidal_rule_then_held():
     assert not sampled.HasDirectFeedthrough(0, 0)
 
 
+@pytest.mark.slow
 def test_sampled_pid_and_adaptive_hold_their_torque():
     pid = PidAntiWindupController(PidGains(kp=[100, 10], ki=[50, 5], kd=[10, 1]), [60, 15], period=T)
     x, xd = np.array([0.1, -0.2, 0.5, 0.0]), np.array([0.2, 0.1, 0.0, 1.0])
@@ -122,6 +123,7 @@ def test_backward_difference_tracks_a_ramp():
         np.testing.assert_allclose(out[:2], [2.0 * 399 * T, -0.5 * 399 * T])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("controller", ["saturated-rise", "pid-antiwindup", "adaptive-bounded"])
 def test_sampled_form_approaches_the_continuous_one(controller):
     scenario = load_scenario()
@@ -136,6 +138,7 @@ def test_sampled_form_approaches_the_continuous_one(controller):
     assert deviations[2] < deviations[0] and deviations[2] < 0.5, deviations
 
 
+@pytest.mark.slow
 def test_hardware_scenario_runs_every_controller():
     scenario = load_scenario("paper-experiment-hardware")
     assert scenario.control_period_s == 1e-3 and scenario.sensors.encoder_counts_per_rev == 614400

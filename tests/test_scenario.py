@@ -36,7 +36,7 @@ def test_user_file_overrides_defaults(tmp_path):
     ("saturated_rise:\n  gains:\n    gamma1: [52.0]\n", "gain 'gamma1' must have 2 entries"),
     ("saturated_rise:\n  gains:\n    beta: [3.8, -3.8]\n", "gain 'beta' must be positive"),
     ("initial_position_deg: [.nan, 0.0]\n", "initial_position_deg"),
-    ("simulation:\n  max_step_s: 0\n", "simulation.max_step_s"),
+    ("simulation:\n  simulator:\n    max_step_size: 0\n", "simulation.simulator.max_step_size"),
     ("saturated_rise:\n  sign_mode: sometimes\n", "sign_mode"),
 ])
 def test_bad_scenarios_are_rejected_by_field(tmp_path, text, match):

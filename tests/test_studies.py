@@ -8,9 +8,9 @@ import pytest
 from helpers import run_cli
 
 from satrise_drake.assembly import load_scenario
+from satrise_drake.assembly.controllers import gain_space
 from satrise_drake.assembly.scenario import apply_overrides, load_gains_file
 from satrise_drake.runs.simulate import Runner, simulate
-from satrise_drake.studies.gain_space import gain_space
 from satrise_drake.studies.parameters import Parameter, apply_value, cases
 from satrise_drake.studies.sweep import load_sweep_config, run_sweep
 
@@ -116,6 +116,7 @@ def test_runner_reuse_gives_the_fresh_result():
         runner.run(changed)
 
 
+@pytest.mark.slow
 def test_sweep_is_the_same_on_one_and_two_workers(client, sweep_file):
     from satrise_drake.studies.cluster import dask_client
 
@@ -134,6 +135,7 @@ def test_sweep_is_the_same_on_one_and_two_workers(client, sweep_file):
     assert all(r["within_limits"] for r in ok)
 
 
+@pytest.mark.slow
 def test_sweep_command_writes_table_report_and_figures(tmp_path, sweep_file, capsys):
     out = tmp_path / "sweep"
     code, err = _cli(capsys, ["sweep", "--config", str(sweep_file), "--out", str(out),
@@ -183,6 +185,7 @@ def test_compass_tune_is_the_same_one_or_two_trials_at_a_time(client):
     assert one.trials[1]["log w1/w_max [0]"] == 0.0
 
 
+@pytest.mark.slow
 def test_tune_writes_a_gains_file_that_simulate_and_compare_accept(tmp_path, capsys):
     out = tmp_path / "tune"
     code, err = _cli(capsys, ["tune", "--controller", "pid-antiwindup", "--trials", "3",
@@ -215,6 +218,7 @@ def test_tune_refuses_runs_that_end_before_their_steady_state(tmp_path, capsys):
     assert not (tmp_path / "t").exists()
 
 
+@pytest.mark.slow
 def test_region_command_maps_a_small_grid(tmp_path, capsys):
     out = tmp_path / "region"
     code, err = _cli(capsys, ["region", "--controller", "pid-antiwindup", "--points", "2",

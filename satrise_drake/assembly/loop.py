@@ -18,6 +18,7 @@ from pydrake.systems.primitives import (
 
 from satrise_drake.systems.friction import JointFriction
 from satrise_drake.systems.inertia_shaping import InertiaShaping
+from satrise_drake.systems.per_joint import positive_limits
 from satrise_drake.systems.trajectory import DesiredTrajectory
 
 
@@ -81,8 +82,9 @@ def add_tracking_loop(
         friction: a ``JointFriction`` (not yet in the builder), or None.
         control_is_acceleration: True when ``control`` is an acceleration-level u (the
             saturated RISE law), so ``InertiaShaping`` is inserted; False for torque.
-        sensors: systems with a ``state`` input and output (``EncoderQuantizer``,
-            ``PositionNoise``, ``BackwardDifferenceVelocity``, not yet in the builder),
+        sensors: systems with a ``state`` input and output and their getters
+            (``EncoderQuantizer``, ``PositionNoise``, ``BackwardDifferenceVelocity``,
+            ``PositionFreeze``, not yet in the builder),
             chained in order between the plant's state and the controller (and the inertia
             shaping), which then see measured, not true, states.
         control_period_s: 0 for a continuous loop; else the controller is expected to be
@@ -98,9 +100,7 @@ def add_tracking_loop(
         A ``TrackingLoop`` with every system added.
     """
     n = plant.num_velocities()
-    limits = np.asarray(torque_limits, dtype=float)
-    if limits.shape != (n,) or np.any(limits <= 0) or not np.all(np.isfinite(limits)):
-        raise ValueError(f"torque_limits must hold {n} positive numbers; got {torque_limits!r}")
+    limits = positive_limits("torque_limits", torque_limits, n)
     if trajectory.num_joints != n:
         raise ValueError(f"trajectory has {trajectory.num_joints} joints, the plant {n}")
     if controller.get_input_port(0).size() != 2 * n:
@@ -113,8 +113,8 @@ def add_tracking_loop(
     measured = state
     for sensor in sensors:
         builder.AddSystem(sensor)
-        builder.Connect(measured, sensor.GetInputPort("state"))
-        measured = sensor.GetOutputPort("state")
+        builder.Connect(measured, sensor.get_state_input_port())
+        measured = sensor.get_state_output_port()
     builder.Connect(trajectory.GetOutputPort("desired_state"),
                     controller.GetInputPort("desired_state"))
     builder.Connect(measured, controller.GetInputPort("estimated_state"))
@@ -136,9 +136,8 @@ def add_tracking_loop(
         torque = hold.get_output_port()
     elif control_period_s < 0:
         raise ValueError(f"control_period_s must be >= 0; got {control_period_s}")
-    actuator = limits if actuator_limits is None else np.asarray(actuator_limits, dtype=float)
-    if actuator.shape != (n,) or np.any(actuator <= 0) or not np.all(np.isfinite(actuator)):
-        raise ValueError(f"actuator_limits must hold {n} positive numbers; got {actuator_limits!r}")
+    actuator = (limits if actuator_limits is None
+                else positive_limits("actuator_limits", actuator_limits, n))
     saturation = builder.AddSystem(Saturation(-actuator, actuator))
     builder.Connect(torque, saturation.get_input_port())
     builder.Connect(_to_actuation(builder, plant, saturation.get_output_port()),

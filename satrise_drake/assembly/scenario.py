@@ -10,12 +10,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common.yaml import yaml_dump, yaml_load, yaml_load_typed
+from pydrake.systems.analysis import SimulatorConfig
 
 from satrise_drake.assembly.arm import models_dir
 from satrise_drake.systems.adaptive_bounded import AdaptiveGains
+from satrise_drake.systems.disturbance import disturbance_arrays
 from satrise_drake.systems.friction import FrictionParams
 from satrise_drake.systems.gains import SaturatedRiseGains, StateProjection
+from satrise_drake.systems.per_joint import positive_limits
 from satrise_drake.systems.pid_antiwindup import PidGains
+from satrise_drake.systems.saturated_rise import check_sign_mode, initial_filter_vector
 from satrise_drake.systems.trajectory import TrajectoryParams
 
 DEFAULT_SCENARIO = "paper-experiment"
@@ -23,30 +27,43 @@ DEFAULT_SCENARIO = "paper-experiment"
 
 @dataclass
 class SaturatedRiseConfig:
-    """The saturated RISE controller of a scenario."""
+    """The saturated RISE controller of a scenario (its registry spec names this block)."""
 
     # Per-joint gains, eqs. (6)-(8), (11), (12).
     gains: SaturatedRiseGains = field(default_factory=SaturatedRiseGains)
     # How e_f and v are kept finite (see StateProjection).
     projection: StateProjection = field(default_factory=StateProjection)
-    # "witness" (sign held as a mode, flipped by witness functions) or "plain".
+    # "witness" (sign held as a mode, flipped by witness functions) or "plain" (SIGN_MODES).
     sign_mode: str = "witness"
     # e_f(0) per joint [-]; empty means 0 (section VI).
     initial_e_f: list[float] = field(default_factory=list)
     # v(0) per joint [-]; empty means 0, so that u(0) = 0 (section VI).
     initial_v: list[float] = field(default_factory=list)
 
+    def validate(self, num_joints: int) -> "SaturatedRiseConfig":
+        """Checks the block with the controller's own checks; returns self."""
+        self.gains.validate(num_joints)
+        self.projection.validate()
+        check_sign_mode(self.sign_mode)
+        for name in ("initial_e_f", "initial_v"):
+            initial_filter_vector(name, getattr(self, name), num_joints)
+        return self
+
+
+def _default_simulator() -> SimulatorConfig:
+    return SimulatorConfig(integration_scheme="runge_kutta3", max_step_size=2e-3,
+                           accuracy=1e-4, use_error_control=True)
+
 
 @dataclass
 class SimulationConfig:
-    """Integration settings."""
+    """Integration settings: Drake's own ``SimulatorConfig``, and what the witness isolation
+    and the logging add to it."""
 
-    # Drake integration scheme (see pydrake.systems.analysis.SimulatorConfig).
-    integrator: str = "runge_kutta3"
-    # Error-control accuracy, also set in the Context (needed to isolate witnesses).
-    accuracy: float = 1e-4
-    # Largest integration step [s].
-    max_step_s: float = 2e-3
+    # Drake's simulator settings: integration_scheme, max_step_size [s], accuracy (also set
+    # in the Context, which Drake needs to isolate witnesses), use_error_control,
+    # target_realtime_rate, publish_every_time_step.
+    simulator: SimulatorConfig = field(default_factory=_default_simulator)
     # Time resolution of switch isolation [s]: a zero crossing of e2_i is located to within
     # this window (the integrator's requested minimum step; Drake's window is
     # max(this, 0.01 * accuracy * 1 s)).
@@ -54,10 +71,32 @@ class SimulationConfig:
     # Sample period of the recorded signals [s].
     log_period_s: float = 1e-3
 
+    def _simulator_fields(self) -> dict:
+        return {f.name: getattr(self.simulator, f.name) for f in SimulatorConfig.__fields__}
+
+    def __eq__(self, other) -> bool:
+        # pydrake's SimulatorConfig compares by identity: compare its fields.
+        return (isinstance(other, SimulationConfig)
+                and self._simulator_fields() == other._simulator_fields()
+                and (self.switch_resolution_s, self.log_period_s)
+                == (other.switch_resolution_s, other.log_period_s))
+
+    def __reduce__(self):
+        # pydrake's SimulatorConfig does not pickle (a scenario crosses to Dask workers by
+        # pickle): carry its fields instead.
+        return (_simulation_config, (self._simulator_fields(), self.switch_resolution_s,
+                                     self.log_period_s))
+
+
+def _simulation_config(simulator: dict, switch_resolution_s: float,
+                       log_period_s: float) -> SimulationConfig:
+    return SimulationConfig(SimulatorConfig(**simulator), switch_resolution_s, log_period_s)
+
 
 @dataclass
 class SensorConfig:
-    """The measurement chain of a sampled loop (facts, section 3); each part optional."""
+    """The measurement chain of a sampled loop, as the authors' real-time program had it (README,
+    "The loop as it ran on hardware"); each part optional."""
 
     # Encoder counts per revolution (614,400 on the testbed); 0 = exact positions.
     encoder_counts_per_rev: float = 0.0
@@ -278,24 +317,30 @@ def apply_overrides(scenario: Scenario, overrides: dict) -> Scenario:
     return validate_scenario(result)
 
 
-GAIN_FIELDS = ("saturated_rise", "pid_antiwindup", "adaptive_bounded")
+def gain_fields() -> list[str]:
+    """The scenario fields that hold a registered controller's block (what a gains file may
+    set)."""
+    from satrise_drake.assembly.controllers import registered_controllers
+
+    return [spec.scenario_field for spec in registered_controllers() if spec.scenario_field]
 
 
 def load_gains_file(path: str) -> dict:
-    """Reads a gains file (as ``satrise-drake tune`` writes): a mapping of some of
-    ``saturated_rise``, ``pid_antiwindup``, ``adaptive_bounded`` to their scenario blocks.
+    """Reads a gains file (as ``satrise-drake tune`` writes): a mapping of some of the
+    controllers' scenario blocks (``gain_fields``) to their values.
 
     Raises:
         ValueError: one line naming the missing file, the bad YAML or the unknown field.
     """
     raw = read_yaml_file(path, "gains")
+    known = gain_fields()
     if not isinstance(raw, dict) or not raw:
         raise ValueError(f"gains file {path!r} must map controller gain blocks "
-                         f"({', '.join(GAIN_FIELDS)})")
-    unknown = set(raw) - set(GAIN_FIELDS)
+                         f"({', '.join(known)})")
+    unknown = set(raw) - set(known)
     if unknown:
         raise ValueError(f"gains file {path!r}: unknown field {min(unknown)!r} "
-                         f"(known: {', '.join(GAIN_FIELDS)})")
+                         f"(known: {', '.join(known)})")
     return raw
 
 
@@ -310,9 +355,7 @@ def validate_scenario(scenario: Scenario) -> Scenario:
         raise ValueError("scenario 'initial_position_deg' must have one entry per joint")
     _finite_vector("initial_position_deg", scenario.initial_position_deg, n)
     _finite_vector("initial_velocity_deg_s", scenario.initial_velocity_deg_s, n)
-    limits = _finite_vector("torque_limits_nm", scenario.torque_limits_nm, n)
-    if np.any(limits <= 0):
-        raise ValueError(f"scenario 'torque_limits_nm' must be positive; got {scenario.torque_limits_nm}")
+    positive_limits("scenario 'torque_limits_nm'", scenario.torque_limits_nm, n)
     for name in ("duration_s",):
         value = getattr(scenario, name)
         if not math.isfinite(value) or value <= 0:
@@ -332,17 +375,9 @@ def validate_scenario(scenario: Scenario) -> Scenario:
                          f"got {scenario.payload.distance_m}")
     for name in ("position_freeze_start_s", "position_freeze_duration_s"):
         _scalar(f"sensor_fault.{name}", getattr(scenario.sensor_fault, name))
-    disturbance = scenario.disturbance
-    for name in ("sine_amplitude_nm", "sine_frequency_rad_s", "step_amplitude_nm"):
-        value = getattr(disturbance, name)
-        if value:
-            _finite_vector(f"disturbance.{name}", value, n)
-    if bool(disturbance.sine_amplitude_nm) != bool(disturbance.sine_frequency_rad_s):
-        raise ValueError("scenario 'disturbance' needs both sine_amplitude_nm and "
-                         "sine_frequency_rad_s, or neither")
-    if not disturbance.step_duration_s > 0 or not math.isfinite(disturbance.step_start_s) \
-            or disturbance.step_start_s < 0:
-        raise ValueError("scenario 'disturbance' needs step_start_s >= 0 and step_duration_s > 0")
+    d = scenario.disturbance
+    _delegated("disturbance", disturbance_arrays, n, d.sine_amplitude_nm,
+               d.sine_frequency_rad_s, d.step_amplitude_nm, d.step_start_s, d.step_duration_s)
     sensors = scenario.sensors
     if sensors.any and scenario.control_period_s == 0:
         raise ValueError("scenario 'sensors' need a sampled loop: set 'control_period_s' > 0")
@@ -353,29 +388,29 @@ def validate_scenario(scenario: Scenario) -> Scenario:
         raise ValueError("scenario 'sensors.velocity_filter_cutoff_hz' filters the backward "
                          "difference: set 'sensors.backward_difference_velocity: true'")
     sim = scenario.simulation
-    for name in ("accuracy", "max_step_s", "switch_resolution_s", "log_period_s"):
+    for name in ("accuracy", "max_step_size"):
+        _scalar(f"simulation.simulator.{name}", getattr(sim.simulator, name), positive=True)
+    for name in ("switch_resolution_s", "log_period_s"):
         _scalar(f"simulation.{name}", getattr(sim, name), positive=True)
     scenario.trajectory.arrays(n)
     scenario.friction.arrays(n)
-    try:
-        scenario.saturated_rise.gains.validate(n)
-    except ValueError as error:
-        raise ValueError(f"scenario 'saturated_rise.gains': {error}") from None
-    scenario.saturated_rise.projection.validate()
-    scenario.pid_antiwindup.arrays(n)
-    if n == 2:
-        scenario.adaptive_bounded.arrays()
-    rise = scenario.saturated_rise
-    if rise.sign_mode not in ("witness", "plain"):
-        raise ValueError(f"scenario 'saturated_rise.sign_mode' must be 'witness' or 'plain'; "
-                         f"got {rise.sign_mode!r}")
-    for name in ("initial_e_f", "initial_v"):
-        value = getattr(rise, name)
-        if value:
-            array = np.asarray(value, dtype=float)
-            if array.shape != (n,) or np.any(np.isnan(array)):
-                raise ValueError(f"scenario 'saturated_rise.{name}' must have {n} entries; got {value}")
+    from satrise_drake.assembly.controllers import registered_controllers
+
+    for spec in registered_controllers():
+        if spec.scenario_field is None:
+            continue
+        if spec.scenario_field == "adaptive_bounded" and n != 2:
+            continue  # the planar two-link law; its spec refuses other arms when built
+        _delegated(spec.scenario_field, getattr(scenario, spec.scenario_field).validate, n)
     return scenario
+
+
+def _delegated(field_name: str, check, *args) -> None:
+    """Runs a system's own check of a scenario block; its message gets the field's name."""
+    try:
+        check(*args)
+    except ValueError as error:
+        raise ValueError(f"scenario '{field_name}': {error}") from None
 
 
 def _check_fields(schema, raw, prefix: str) -> None:

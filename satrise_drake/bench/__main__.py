@@ -32,7 +32,6 @@ from satrise_drake.bench.variants import (
 )
 from satrise_drake.outputs.files import atomic_output_dir, write_json
 
-
 # Beside --out: the benchmark of commit 4fbc3e2, before the loop's surroundings moved to C++.
 PREVIOUS = "results-4fbc3e2.json"
 

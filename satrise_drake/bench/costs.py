@@ -37,7 +37,7 @@ def loop_derivative_cost_us(scenario: Scenario, *, samples: int = 2000) -> dict:
     ``CalcTimeDerivatives``. The plant alone has its actuation and applied-force inputs
     fixed; the loop evaluates everything that feeds them (trajectory, law, inertia shaping,
     saturation, friction)."""
-    from satrise_drake.runs.simulate import build_experiment
+    from satrise_drake.assembly.experiment import build_experiment
 
     rng = np.random.default_rng(0)
     plant = load_arm(scenario.model)

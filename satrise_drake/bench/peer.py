@@ -3,7 +3,7 @@
 
 The same equations as the Drake diagram of the paper scenario with the saturated RISE law:
 
-- plant (31) with the authors' planar model (facts, section 3):
+- plant (31) with the planar two-link model (``assembly.arm.TwoLinkParameters``):
   ``M(q) q'' + V_m(q, q') q' + F(q') = tau``, ``M = [[p1 + 2 p3 c2, p2 + p3 c2], [p2 + p3 c2, p2]]``,
   ``V_m = [[-p3 s2 q2', -p3 s2 (q1' + q2')], [p3 s2 q1', 0]]``, with p1, p2, p3 from the URDF;
 - friction ``F(q') = g1 (tanh(g2 q') - tanh(g3 q')) + g4 tanh(g5 q') + g6 q'`` (section VI);

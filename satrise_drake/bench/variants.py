@@ -97,7 +97,10 @@ def reference_e1(scenario: Scenario, family: str, directory: Path, *, log=print)
     else:
         raise ValueError(f"unknown reference family {family!r}")
     for key, value in settings.items():
-        setattr(reference.simulation, key, value)
+        if key == "accuracy":
+            reference.simulation.simulator.accuracy = value
+        else:
+            setattr(reference.simulation, key, value)
     fingerprint = _fingerprint(reference, settings)
     path = Path(directory) / f"reference-{family}.npz"
     if path.exists():
@@ -134,7 +137,9 @@ def measure_drake(scenario: Scenario, variant: str, reference: np.ndarray) -> Me
         "sampled": f"sampled at {1 / SAMPLED_PERIOD_S:g} Hz, trapezoidal rule, ZOH",
         "hardware": f"{HARDWARE_SCENARIO}: sampled, encoder counts, noise, filtered velocity",
     }
-    settings = f"{sim.integrator}, accuracy {sim.accuracy:g}, max step {sim.max_step_s:g} s"
+    drake = sim.simulator
+    settings = (f"{drake.integration_scheme}, accuracy {drake.accuracy:g}, "
+                f"max step {drake.max_step_size:g} s")
     if variant == "witness":
         settings += f", switch resolution {sim.switch_resolution_s:g} s"
     return Measurement(

@@ -11,7 +11,6 @@ and its server stops when the ``Meshcat`` object is released (``meshcat_session`
 import contextlib
 import logging
 import os
-import tempfile
 from dataclasses import dataclass
 
 import numpy as np
@@ -31,6 +30,7 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
 from satrise_drake.assembly.arm import resolve_model_path
+from satrise_drake.outputs.files import atomic_write_text
 from satrise_drake.runs.run import Run
 
 GHOST_PREFIX = "desired"
@@ -81,20 +81,11 @@ def model_path(instance_name: str) -> str:
 
 def write_static_html(meshcat: Meshcat, path: str) -> int:
     """Writes ``meshcat.StaticHtml()`` to ``path`` atomically; returns its size in bytes."""
-    html = meshcat.StaticHtml()
-    folder = os.path.dirname(os.path.abspath(path))
     try:
-        os.makedirs(folder, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".html.", dir=folder)
-        with os.fdopen(fd, "w") as f:
-            f.write(html)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a page is for sharing.
-        os.replace(tmp, path)
-    except OSError as error:
-        raise ValueError(f"cannot write HTML file {path!r}: {error.strerror}") from None
-    return os.path.getsize(path)
+        return atomic_write_text(path, meshcat.StaticHtml())
+    except ValueError as error:
+        raise ValueError(f"cannot write HTML file {path!r}: "
+                         f"{str(error).rsplit(': ', 1)[-1]}") from None
 
 
 def export_recording(meshcat: Meshcat, visualizer: MeshcatVisualizer, path: str) -> int:

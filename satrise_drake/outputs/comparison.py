@@ -8,23 +8,21 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from satrise_drake.assembly.controllers import controller_label, controller_spec
 from satrise_drake.outputs.files import atomic_output_dir, write_json
 from satrise_drake.runs.run import Run
 
 COMPARISON_FILES = ("comparison.json", "comparison.md", "fig1_tracking_errors.png",
                     "fig2_torques.png")
 
-# Section VI's hardware figures: steady-state RMS error [deg] and torque [N m] per joint.
-PAPER_HARDWARE = {
-    "pid-antiwindup": {"rms_error_deg": (8.3857, 1.4096), "rms_torque_nm": (14.5630, 1.8732)},
-    "adaptive-bounded": {"rms_error_deg": (3.8232, 1.6537), "rms_torque_nm": (14.9367, 1.2360)},
-    "saturated-rise": {"rms_error_deg": (0.1607, 0.2889), "rms_torque_nm": (14.3363, 1.1883)},
-}
-LABELS = {
-    "pid-antiwindup": "PID with anti-windup",
-    "adaptive-bounded": "adaptive bounded-torque",
-    "saturated-rise": "saturated RISE",
-}
+
+
+def _paper_hardware(name: str) -> dict | None:
+    """Section VI's hardware figures of a registered controller, if the paper has them."""
+    try:
+        return controller_spec(name).paper_hardware
+    except ValueError:
+        return None
 
 
 def comparison_markdown(runs: dict[str, Run], scenario_name: str,
@@ -40,14 +38,14 @@ def comparison_markdown(runs: dict[str, Run], scenario_name: str,
                    "all finite |"), "|---|---|---|---|---|---|---|"]
     for name, run in runs.items():
         s = run.summary
-        paper = PAPER_HARDWARE.get(name)
+        paper = _paper_hardware(name)
 
         def cell(values, key, i, fmt, paper=paper):
             text = format(values[i], fmt)
             return f"{text} ({format(paper[key][i], fmt)})" if paper else text
 
         lines.append(
-            f"| {LABELS.get(name, name)} | {cell(s.rms_error_deg, 'rms_error_deg', 0, '.4f')} | "
+            f"| {controller_label(name)} | {cell(s.rms_error_deg, 'rms_error_deg', 0, '.4f')} | "
             f"{cell(s.rms_error_deg, 'rms_error_deg', 1, '.4f')} | "
             f"{cell(s.rms_torque_nm, 'rms_torque_nm', 0, '.3f')} | "
             f"{cell(s.rms_torque_nm, 'rms_torque_nm', 1, '.3f')} | "
@@ -63,9 +61,9 @@ def comparison_markdown(runs: dict[str, Run], scenario_name: str,
         return "\n".join(lines) + "\n"
     for joint in range(errors.shape[1]):
         best = names[int(np.argmin(errors[:, joint]))]
-        order = " < ".join(LABELS.get(names[i], names[i]) for i in np.argsort(errors[:, joint]))
+        order = " < ".join(controller_label(names[i]) for i in np.argsort(errors[:, joint]))
         lines.append(f"- Joint {joint + 1}: lowest steady-state RMS error: "
-                     f"**{LABELS.get(best, best)}** ({order}).")
+                     f"**{controller_label(best)}** ({order}).")
     if "saturated-rise" in runs:
         rise_best = all(names[int(np.argmin(errors[:, j]))] == "saturated-rise"
                         for j in range(errors.shape[1]))
@@ -89,14 +87,14 @@ def _beside(runs, name, reference, reference_name) -> list[str]:
              "| controller | joint 1 | joint 2 |", "|---|---|---|"]
     for controller, run in runs.items():
         ref = reference.get(controller)
-        paper = PAPER_HARDWARE.get(controller, {}).get("rms_error_deg")
+        paper = (_paper_hardware(controller) or {}).get("rms_error_deg")
         cells = []
         for i in range(len(run.summary.rms_error_deg)):
             parts = [f"{run.summary.rms_error_deg[i]:.4f}",
                      f"{ref.summary.rms_error_deg[i]:.4f}" if ref else "-",
                      f"{paper[i]:.4f}" if paper else "-"]
             cells.append(" / ".join(parts))
-        lines.append(f"| {LABELS.get(controller, controller)} | {' | '.join(cells)} |")
+        lines.append(f"| {controller_label(controller)} | {' | '.join(cells)} |")
     return lines
 
 
@@ -104,7 +102,7 @@ def _panels(runs, title):
     fig, axes = plt.subplots(len(runs), 1, figsize=(9, 2.6 * len(runs) + 0.4), sharex=True,
                              squeeze=False)
     for k, (ax, name) in enumerate(zip(axes[:, 0], runs)):
-        ax.set_title(f"{chr(ord('a') + k)}) {LABELS.get(name, name)}", loc="left", fontsize=10)
+        ax.set_title(f"{chr(ord('a') + k)}) {controller_label(name)}", loc="left", fontsize=10)
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("time [s]")
     fig.suptitle(title, fontsize=10)

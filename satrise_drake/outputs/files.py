@@ -43,6 +43,36 @@ def atomic_output_dir(out_dir: str, final_file: str = "summary.json"):
         shutil.rmtree(staging, ignore_errors=True)
 
 
+def atomic_write_text(path: str, text: str, *, shared: bool = True) -> int:
+    """Writes ``text`` to ``path`` at once: into a temporary file beside it, then renamed
+    over it, so a reader sees the old file or the new, never part of one. ``shared``: the
+    permissions a new file gets from the umask (else ``mkstemp``'s 0600). Returns the size
+    in bytes.
+
+    Raises:
+        ValueError: ``path`` cannot be written.
+    """
+    folder = os.path.dirname(os.path.abspath(path))
+    try:
+        os.makedirs(folder, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{os.path.basename(path)}.", dir=folder)
+        try:
+            with os.fdopen(fd, "w") as f:
+                f.write(text)
+            if shared:
+                umask = os.umask(0)
+                os.umask(umask)
+                os.chmod(tmp, 0o666 & ~umask)
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.remove(tmp)
+            raise
+    except OSError as error:
+        raise ValueError(f"cannot write {path!r}: {error.strerror}") from None
+    return os.path.getsize(path)
+
+
 def write_json(path: str, data: dict) -> None:
     with open(path, "w") as f:
         json.dump(data, f, indent=2, allow_nan=True)

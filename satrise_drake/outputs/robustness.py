@@ -4,7 +4,7 @@ import os
 
 import numpy as np
 
-from satrise_drake.outputs.comparison import LABELS
+from satrise_drake.assembly.controllers import controller_label
 from satrise_drake.outputs.files import atomic_output_dir, write_json
 from satrise_drake.runs.robustness import CaseResult
 
@@ -22,17 +22,17 @@ def robustness_markdown(results: list[CaseResult]) -> str:
         for name, run in result.runs.items():
             s = run.summary
             errors = [("-" if e is None or not np.isfinite(e) else f"{e:.4f}") for e in s.rms_error_deg]
-            lines.append(f"| {result.case.name} | {LABELS.get(name, name)} | {errors[0]} | "
+            lines.append(f"| {result.case.name} | {controller_label(name)} | {errors[0]} | "
                          f"{errors[1] if len(errors) > 1 else '-'} | "
                          f"{', '.join(f'{v:.1f}' for v in s.max_abs_torque_nm)} | {limits} | "
                          f"{s.all_finite} | {result.within_limits(name)} |")
         for name, reason in result.refused.items():
-            lines.append(f"| {result.case.name} | {LABELS.get(name, name)} | refused: {reason} "
+            lines.append(f"| {result.case.name} | {controller_label(name)} | refused: {reason} "
                          "| | | | | |")
     lines += ["", "## Best tracking per case", ""]
     for result in results:
         best = result.best()
-        lines.append(f"- {result.case.name}: **{LABELS.get(best, best) if best else 'none'}**")
+        lines.append(f"- {result.case.name}: **{controller_label(best) if best else 'none'}**")
     return "\n".join(lines) + "\n"
 
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from satrise_drake.outputs.comparison import LABELS
+from satrise_drake.assembly.controllers import controller_label
 from satrise_drake.outputs.files import atomic_output_dir
 
 
@@ -70,10 +70,6 @@ def _parse(text: str):
         return text
 
 
-def _label(name: str) -> str:
-    return LABELS.get(name, name)
-
-
 def sweep_markdown(rows: list[dict], config, limits, table: Path, wall_s: float,
                    workers: int | None) -> str:
     """The sweep report: what varied, and per controller the spread of the steady-state error
@@ -107,7 +103,7 @@ def sweep_markdown(rows: list[dict], config, limits, table: Path, wall_s: float,
         stats = ([f"{np.median(errors):.4f}", f"{np.percentile(errors, 90):.4f}",
                   f"{errors.max():.4f}"] if errors.size else ["-"] * 3)
         lines.append(
-            f"| {_label(name)} | {len(ok)} | {sum(r['status'] == 'non-finite' for r in mine)} | "
+            f"| {controller_label(name)} | {len(ok)} | {sum(r['status'] == 'non-finite' for r in mine)} | "
             f"{sum(r['status'] == 'failed' for r in mine)} | " + " | ".join(stats) + " | "
             + ", ".join(f"{w:.1f}" for w in worst) + " | "
             + ", ".join(f"{v:g}" for v in limits) + " | "
@@ -115,7 +111,7 @@ def sweep_markdown(rows: list[dict], config, limits, table: Path, wall_s: float,
     failed = [r for r in rows if r["status"] != "ok"]
     if failed:
         lines += ["", "Runs that did not finish:", ""]
-        lines += [f"- run {r['run']} ({_label(r['controller'])}): {r['status']}: {r['message']}"
+        lines += [f"- run {r['run']} ({controller_label(r['controller'])}): {r['status']}: {r['message']}"
                   for r in failed[:20]]
         if len(failed) > 20:
             lines.append(f"- ... and {len(failed) - 20} more (see the table)")
@@ -148,7 +144,7 @@ def sweep_figures(rows: list[dict], limits, folder: Path) -> None:
                       if r["controller"] == name and r["status"] == "ok"], dtype=float)
         data.append(e[np.isfinite(e) & (e > 0)])
     ax.boxplot([d if d.size else [np.nan] for d in data], showfliers=True)
-    ax.set_xticks(range(1, len(controllers) + 1), [_label(c) for c in controllers])
+    ax.set_xticks(range(1, len(controllers) + 1), [controller_label(c) for c in controllers])
     for i, d in enumerate(data, start=1):
         ax.plot(np.full(d.size, i) + np.linspace(-0.15, 0.15, d.size), d, ".", alpha=0.5, ms=4)
     ax.set_yscale("log")
@@ -167,7 +163,7 @@ def sweep_figures(rows: list[dict], limits, folder: Path) -> None:
                            or [np.nan]) for c in controllers]
         ax.bar(range(len(controllers)), worst, color="tab:blue")
         ax.axhline(limits[j], color="tab:red", lw=1.5, label="limit")
-        ax.set_xticks(range(len(controllers)), [_label(c) for c in controllers], rotation=20,
+        ax.set_xticks(range(len(controllers)), [controller_label(c) for c in controllers], rotation=20,
                       ha="right", fontsize=8)
         ax.set_title(f"joint {j + 1}: worst |torque| [N m]")
         ax.legend(fontsize=8)
@@ -223,7 +219,7 @@ def region_markdown(rows: list[dict], controller: str, scenario_name: str, thres
                     steady_state_from_s: float, table: Path, marked_offset_deg) -> str:
     offsets = sorted({r["offset_deg[0]"] for r in rows})
     by_cell = {(r["offset_deg[0]"], r["offset_deg[1]"]): r for r in rows}
-    lines = [f"# Region of attraction: {_label(controller)}, scenario `{scenario_name}`", "",
+    lines = [f"# Region of attraction: {controller_label(controller)}, scenario `{scenario_name}`", "",
              (f"{len(rows)} runs on a {len(offsets)} x {len(offsets)} grid of initial offsets; "
               f"converged: {sum(r['converged'] for r in rows)} (every joint's RMS error over "
               f"t >= {steady_state_from_s:g} s below {threshold_deg:g} deg: converged by then); "
@@ -254,20 +250,19 @@ def write_sweep(rows, config, limits, out_dir: str, wall_s: float, workers) -> P
 
 
 def write_tune(result, out_dir: str) -> Path:
-    """``gains.yaml`` (last), ``history.parquet`` (or ``.csv``), ``tune.md``, ``history.png``."""
+    """``gains.yaml`` (last), ``history.parquet`` (or ``.csv``), ``tune.md``, ``history.png``
+    of a ``studies.tune.TuneResult``."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from pydrake.common.yaml import yaml_dump
 
-    from satrise_drake.studies.tune import PENALTY, gains_document
-
     with atomic_output_dir(out_dir, final_file="gains.yaml") as staging:
         folder = Path(staging)
         table = write_table(result.trials, folder, "history")
         values = np.array([t["value"] for t in result.trials])
-        feasible = values < PENALTY
+        feasible = np.array([t["feasible"] for t in result.trials], dtype=bool)
         fig, ax = plt.subplots(figsize=(6, 3.5))
         trials = np.arange(len(values))
         ax.plot(trials[feasible], values[feasible], ".", label="trial")
@@ -281,11 +276,11 @@ def write_tune(result, out_dir: str) -> Path:
         fig.tight_layout()
         fig.savefig(folder / "history.png", dpi=120)
         plt.close(fig)
-        gains = gains_document(result)
+        gains = result.gains_document()
         block = "\n".join(f"  {k}: [{', '.join(f'{v:.6g}' for v in vs)}]"
                           for k, vs in gains[result.field].items())
         (folder / "tune.md").write_text("\n".join([
-            f"# Tuning {_label(result.controller)}", "",
+            f"# Tuning {controller_label(result.controller)}", "",
             (f"{len(result.trials)} trials ({int(feasible.sum())} feasible); best summed "
              f"steady-state RMS error {result.best_value:.5f} deg; loop speed at most "
              f"{', '.join(f'{w:.2f}' for w in result.space.w_max)} rad/s; history "
@@ -306,7 +301,7 @@ def write_region(rows, controller, scenario_name, threshold_deg, steady_state_fr
     with atomic_output_dir(out_dir, final_file="region.md") as staging:
         folder = Path(staging)
         table = write_table(rows, folder, "region")
-        region_figure(rows, folder / "region.png", title=_label(controller),
+        region_figure(rows, folder / "region.png", title=controller_label(controller),
                       threshold_deg=threshold_deg, steady_state_from_s=steady_state_from_s,
                       marked_offset_deg=marked_offset_deg)
         (folder / "region.md").write_text(region_markdown(rows, controller, scenario_name,

@@ -7,13 +7,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from satrise_drake.assembly.arm import models_dir
+from satrise_drake.assembly.controllers import controller_names, controller_spec
 from satrise_drake.assembly.scenario import (
     Scenario,
     apply_overrides,
     load_scenario,
     read_yaml_file,
 )
-from satrise_drake.runs.compare import PAPER_ORDER
 from satrise_drake.runs.metrics import within_limits
 from satrise_drake.runs.run import Run
 from satrise_drake.runs.simulate import simulate
@@ -89,16 +89,20 @@ class CaseResult:
         return min(scores, key=scores.get) if scores else None
 
 
-def robustness(cases: list[Case], controllers=PAPER_ORDER, *, progress=None) -> list[CaseResult]:
-    """Runs ``controllers`` on every case; ``progress(case_name, controller)`` if given.
+def robustness(cases: list[Case], controllers=None, *, progress=None) -> list[CaseResult]:
+    """Runs ``controllers`` (default: every registered controller, in table order) on every
+    case; ``progress(case_name, controller)`` if given.
 
     A controller that refuses a case (a ``ValueError`` from its construction, such as an
     a-priori bound above the limits) is recorded in ``refused`` and the matrix goes on.
     """
+    names = controller_names() if controllers is None else list(controllers)
+    for name in names:
+        controller_spec(name)  # an unknown name fails before any run
     results = []
     for case in cases:
         result = CaseResult(case, {})
-        for name in controllers:
+        for name in names:
             if progress:
                 progress(case.name, name)
             try:

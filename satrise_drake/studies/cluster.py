@@ -39,7 +39,8 @@ class Task:
 
 
 def _runner(scenario: Scenario, controller: str):
-    from satrise_drake.runs.simulate import Runner, structure_key
+    from satrise_drake.assembly.experiment import structure_key
+    from satrise_drake.runs.simulate import Runner
 
     key = structure_key(scenario, controller)
     if key in _RUNNERS:

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 from pydrake.common.yaml import yaml_load_typed
 
-from satrise_drake.assembly.controllers import CONTROLLERS
+from satrise_drake.assembly.controllers import controller_names
 from satrise_drake.assembly.scenario import Scenario, load_scenario, read_yaml_file
 from satrise_drake.studies.cluster import Task, run_tasks
 from satrise_drake.studies.parameters import Parameter, cases, scenario_for
@@ -20,7 +20,7 @@ class SweepConfig:
     draws of the others; every controller runs every case."""
 
     base: str = "paper-experiment"
-    controllers: list[str] = field(default_factory=lambda: list(CONTROLLERS))
+    controllers: list[str] = field(default_factory=controller_names)
     duration_s: float = 0.0  # 0: the base scenario's
     steady_state_from_s: float = -1.0  # < 0: the base scenario's
     samples: int = 1
@@ -63,9 +63,9 @@ def check_sweep_config(config: SweepConfig) -> Scenario:
     """
     base = load_scenario(config.base)
     for name in config.controllers:
-        if name not in CONTROLLERS:
+        if name not in controller_names():
             raise ValueError(f"sweep 'controllers': unknown controller {name!r} "
-                             f"(known: {', '.join(CONTROLLERS)})")
+                             f"(known: {', '.join(controller_names())})")
     if not config.controllers:
         raise ValueError("sweep 'controllers' is empty")
     if config.samples < 1:

@@ -3,7 +3,8 @@
 The objective is the steady-state RMS error summed over joints (and over the scenarios, when
 several are given); a trial whose run fails, goes non-finite or leaves the torque limits, or
 whose gains the controller refuses (the adaptive law's a-priori bound), scores ``PENALTY``.
-The search is over the fair coordinates of ``gain_space`` (equal loop speed), starting from
+The search is over the controller's fair coordinates (its spec's ``gain_space``, equal loop
+speed), starting from
 the box's start point, by one of three samplers:
 
 - ``compass``: the deterministic compass search of ``compass_search``, which derived the
@@ -20,9 +21,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from satrise_drake.assembly.controllers import gain_space
+from satrise_drake.assembly.gain_space import GainSpace
 from satrise_drake.assembly.scenario import Scenario
 from satrise_drake.studies.cluster import Task, run_tasks
-from satrise_drake.studies.gain_space import GainSpace, gain_space
 
 PENALTY = 1e6
 SAMPLERS = ("compass", "cmaes", "tpe")
@@ -43,6 +45,12 @@ class TuneResult:
     def field(self) -> str:
         """The scenario field the gains belong to."""
         return self.space.field
+
+    def gains_document(self) -> dict:
+        """The gains file: ``{field: {gain: [values per joint]}}``, as ``--gains`` reads it."""
+        gains = {k: [float(v) for v in values]
+                 for k, values in dataclasses.asdict(self.best_gains).items()}
+        return {self.field: gains}
 
 
 def _with_gains(scenario: Scenario, space: GainSpace, gains) -> Scenario:
@@ -232,9 +240,3 @@ def tune(controller: str, scenarios: list[Scenario], client, *, trials: int = 60
     x_best = np.array([best[name] for name in space.names])
     return TuneResult(space, space.gains(x_best), best["value"], history)
 
-
-def gains_document(result: TuneResult) -> dict:
-    """The gains file: ``{field: {gain: [values per joint]}}``, as ``--gains`` reads it."""
-    gains = {k: [float(v) for v in values]
-             for k, values in dataclasses.asdict(result.best_gains).items()}
-    return {result.field: gains}

@@ -6,16 +6,15 @@ this law is *reconstructed* from the class that paper belongs to (see
 ``AdaptiveBoundedTorqueController``); it is not a transcription.
 """
 
-from dataclasses import dataclass, field
-
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, Context
 
 from satrise_drake.systems.box import project_derivative
 from satrise_drake.systems.law import TrackingLaw
-from satrise_drake.systems.per_joint import per_joint_arrays
+from satrise_drake.systems.per_joint import per_joint_arrays, positive_limits
 
 PARAMETER_NAMES = ("p1", "p2", "p3", "fd1", "fd2")
 
@@ -42,6 +41,17 @@ def regressor_bound(velocity_bound, acceleration_bound) -> np.ndarray:
         [a1, a2, 2 * a1 + a2 + 2 * v1 * v2 + v2 ** 2, v1, 0.0],
         [0.0, a1 + a2, a1 + v1 ** 2, 0.0, v2],
     ])
+
+
+def feedback_amplitude_available(torque_limits, velocity_bound, acceleration_bound,
+                                 theta_lower, theta_upper, margin: float = 0.999) -> np.ndarray:
+    """What the a-priori bound leaves for the feedback amplitudes ``K_p + K_v`` under the
+    torque limits: ``margin (tau_max - sum_j sup|Y_d,ij| max(|theta_lower_j|,
+    |theta_upper_j|))`` per joint (``margin`` keeps the bound strictly below the limits)."""
+    theta_max = np.maximum(np.abs(np.asarray(theta_lower, dtype=float)),
+                           np.abs(np.asarray(theta_upper, dtype=float)))
+    feedforward = regressor_bound(velocity_bound, acceleration_bound) @ theta_max
+    return margin * (np.asarray(torque_limits, dtype=float) - feedforward)
 
 
 @dataclass
@@ -85,6 +95,13 @@ class AdaptiveGains:
             theta0 = 0.5 * (out["theta_lower"] + out["theta_upper"])
         out["theta_initial"] = theta0
         return out
+
+    def validate(self, num_joints: int = 2) -> "AdaptiveGains":
+        """Checks the gains (a two-joint law); returns self."""
+        if num_joints != 2:
+            raise ValueError(f"the adaptive law is written for two joints; got {num_joints}")
+        self.arrays()
+        return self
 
 
 class AdaptiveTerms:
@@ -157,9 +174,7 @@ class AdaptiveBoundedTorqueController(TrackingLaw):
         self._lambda_p, self._lambda_v, self._alpha = g["lambda_p"], g["lambda_v"], g["alpha"]
         self._gamma = g["gamma"]
         self._lower, self._upper = g["theta_lower"], g["theta_upper"]
-        limits = np.asarray(torque_limits, dtype=float)
-        if limits.shape != (2,) or np.any(limits <= 0) or not np.all(np.isfinite(limits)):
-            raise ValueError(f"torque_limits must hold 2 positive numbers; got {torque_limits!r}")
+        limits = positive_limits("torque_limits", torque_limits, 2)
         bounds = [np.asarray(b, dtype=float) for b in (desired_velocity_bound,
                                                        desired_acceleration_bound)]
         if any(b.shape != (2,) or np.any(b < 0) or not np.all(np.isfinite(b)) for b in bounds):

@@ -6,6 +6,32 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 
+def disturbance_arrays(num_joints: int, sine_amplitude_nm=(), sine_frequency_rad_s=(),
+                       step_amplitude_nm=(), step_start_s: float = 0.0,
+                       step_duration_s: float = np.inf) -> tuple[np.ndarray, ...]:
+    """``(A, w, B)`` per joint, checked; an empty list means none (zeros). The sine needs its
+    amplitude and frequency both or neither.
+
+    Raises:
+        ValueError: one line naming the first bad field.
+    """
+    if bool(len(sine_amplitude_nm)) != bool(len(sine_frequency_rad_s)):
+        raise ValueError("disturbance needs both sine_amplitude_nm and sine_frequency_rad_s, "
+                         "or neither")
+    arrays = []
+    for name, value in (("sine_amplitude_nm", sine_amplitude_nm),
+                        ("sine_frequency_rad_s", sine_frequency_rad_s),
+                        ("step_amplitude_nm", step_amplitude_nm)):
+        array = np.asarray(value, dtype=float) if len(value) else np.zeros(num_joints)
+        if array.shape != (num_joints,) or not np.all(np.isfinite(array)):
+            raise ValueError(f"disturbance '{name}' must hold {num_joints} finite numbers; "
+                             f"got {list(value)!r}")
+        arrays.append(array)
+    if not (math.isfinite(step_start_s) and step_start_s >= 0 and step_duration_s > 0):
+        raise ValueError("disturbance needs step_start_s >= 0 and step_duration_s > 0")
+    return tuple(arrays)
+
+
 class DisturbanceTorque(LeafSystem):
     """``d_i(t) = A_i sin(w_i t) + B_i [t_0 <= t < t_0 + D]`` [N m], on top of the friction.
 
@@ -20,20 +46,17 @@ class DisturbanceTorque(LeafSystem):
         step_amplitude_nm: ``B`` per joint.
         step_start_s: ``t_0``.
         step_duration_s: ``D``; infinite for a step, finite for a pulse.
+        num_joints: n; by default the length of ``sine_amplitude_nm`` (or of the step's).
+        (Empty lists mean none; see ``disturbance_arrays``.)
     """
 
-    def __init__(self, sine_amplitude_nm, sine_frequency_rad_s, step_amplitude_nm,
-                 step_start_s: float = 0.0, step_duration_s: float = np.inf):
+    def __init__(self, sine_amplitude_nm=(), sine_frequency_rad_s=(), step_amplitude_nm=(),
+                 step_start_s: float = 0.0, step_duration_s: float = np.inf, *,
+                 num_joints: int | None = None):
         LeafSystem.__init__(self)
-        arrays = [np.asarray(v, dtype=float) for v in (sine_amplitude_nm, sine_frequency_rad_s,
-                                                        step_amplitude_nm)]
-        n = arrays[0].size
-        for name, array in zip(("sine_amplitude_nm", "sine_frequency_rad_s", "step_amplitude_nm"),
-                               arrays):
-            if array.shape != (n,) or not np.all(np.isfinite(array)):
-                raise ValueError(f"disturbance '{name}' must hold {n} finite numbers")
-        if not np.isfinite(step_start_s) or step_start_s < 0 or not step_duration_s > 0:
-            raise ValueError("disturbance step needs step_start_s >= 0 and step_duration_s > 0")
+        n = num_joints or len(sine_amplitude_nm) or len(step_amplitude_nm)
+        arrays = disturbance_arrays(n, sine_amplitude_nm, sine_frequency_rad_s, step_amplitude_nm,
+                                    step_start_s, step_duration_s)
         self._a, self._w, self._b = arrays
         self._per_joint = list(zip(*(array.tolist() for array in arrays)))
         self._t0, self._t1 = float(step_start_s), float(step_start_s + step_duration_s)

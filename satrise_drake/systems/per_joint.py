@@ -34,3 +34,19 @@ def per_joint_arrays(kind: str, params, names, n: int, *, sign: str = "any") -> 
             raise ValueError(f"{kind} '{name}' must be >= 0; got {value!r}")
         out[name] = array
     return out
+
+
+def positive_limits(name: str, value, n: int) -> np.ndarray:
+    """``value`` as ``n`` finite positive numbers (torque limits and the like).
+
+    Raises:
+        ValueError: ``"{name} must hold {n} positive numbers; got ..."``.
+    """
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        array = None
+    if array is None or array.shape != (n,) or not np.all(np.isfinite(array)) \
+            or np.any(array <= 0):
+        raise ValueError(f"{name} must hold {n} positive numbers; got {value!r}")
+    return array

@@ -6,7 +6,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, Context
 
 from satrise_drake.systems.law import TrackingLaw
-from satrise_drake.systems.per_joint import per_joint_arrays
+from satrise_drake.systems.per_joint import per_joint_arrays, positive_limits
 
 PID_GAIN_NAMES = ("kp", "ki", "kd")
 
@@ -30,6 +30,11 @@ class PidGains:
         """The validated gains (finite, >= 0, one per joint)."""
         n = self.num_joints if num_joints is None else num_joints
         return per_joint_arrays("PID gain", self, PID_GAIN_NAMES, n, sign="nonnegative")
+
+    def validate(self, num_joints: int) -> "PidGains":
+        """Checks the gains for ``num_joints`` joints; returns self."""
+        self.arrays(num_joints)
+        return self
 
 
 class PidTerms:
@@ -71,9 +76,7 @@ class PidAntiWindupController(TrackingLaw):
     def __init__(self, gains: PidGains, torque_limits, *, period: float = 0.0):
         g = gains.arrays()
         n = gains.num_joints
-        limits = np.asarray(torque_limits, dtype=float)
-        if limits.shape != (n,) or not np.all(np.isfinite(limits)) or np.any(limits <= 0):
-            raise ValueError(f"torque_limits must hold {n} positive numbers; got {torque_limits!r}")
+        limits = positive_limits("torque_limits", torque_limits, n)
         self._gains = gains
         self._limits = limits
         self._kp_list, self._ki_list, self._kd_list = (g[k].tolist() for k in PID_GAIN_NAMES)

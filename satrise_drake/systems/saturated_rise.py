@@ -23,6 +23,27 @@ from satrise_drake.systems.law import TrackingLaw
 
 SIGN_MODES = ("witness", "plain")
 
+
+def check_sign_mode(sign_mode: str) -> str:
+    """``sign_mode`` if it is one of ``SIGN_MODES``; else a one-line ValueError."""
+    if sign_mode not in SIGN_MODES:
+        raise ValueError(f"sign_mode must be one of {', '.join(SIGN_MODES)}; got {sign_mode!r}")
+    return sign_mode
+
+
+def initial_filter_vector(name: str, value, num_joints: int) -> list:
+    """An initial e_f or v, one number per joint (not NaN; infinite is allowed in tanh
+    coordinates); None or empty means zeros."""
+    if value is None or (np.ndim(value) > 0 and len(value) == 0):
+        return [0.0] * num_joints
+    try:
+        array = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        array = None
+    if array is None or array.size != num_joints or np.any(np.isnan(array)):
+        raise ValueError(f"{name} must hold {num_joints} numbers; got {value!r}")
+    return array.tolist()
+
 # What a witness reports for an e2_i that is exactly zero: the smallest double on the side
 # of the held sign, so that "crossed" always means "strictly on the other side".
 _TIE = 5e-324
@@ -114,17 +135,15 @@ class SaturatedRiseController(TrackingLaw):
         self._gamma1, self._gamma2, self._beta = (g[k].tolist() for k in ("gamma1", "gamma2",
                                                                          "beta"))
         self._projection = (projection or StateProjection()).validate()
-        if sign_mode not in SIGN_MODES:
-            raise ValueError(f"sign_mode must be one of {SIGN_MODES}; got {sign_mode!r}")
-        self._sign_mode = sign_mode
+        self._sign_mode = check_sign_mode(sign_mode)
         self._tanh_coordinates = self._projection.coordinates == "tanh"
         bounds = [self._projection.e_f_bound] * n + [self._projection.v_bound] * n
         # Box on the integrated state, in the integrator's coordinates.
         self._upper = [math.tanh(b) for b in bounds] if self._tanh_coordinates else bounds
         self._lower = [-b for b in self._upper]
         self._inner = min(self._upper)  # |x_k| < this for every k: inside the box
-        x0 = self._to_state(self._initial_vector("initial_e_f", initial_e_f),
-                            self._initial_vector("initial_v", initial_v))
+        x0 = self._to_state(initial_filter_vector("initial_e_f", initial_e_f, n),
+                            initial_filter_vector("initial_v", initial_v, n))
         TrackingLaw.__init__(self, n, x0, period=period,
                              extra_discrete=(("sign", np.ones(n)), ("count", np.zeros(n))))
         self._sign_slice = self._extra_layout["sign"]
@@ -142,7 +161,7 @@ class SaturatedRiseController(TrackingLaw):
                     self._witnesses.append(self.MakeWitnessFunction(
                         f"e2[{i}] crosses zero",
                         WitnessFunctionDirection.kCrossesZero,
-                        functools.partial(self._e2_witness, i),
+                        functools.partial(self._CalcE2Witness, i),
                         UnrestrictedUpdateEvent(functools.partial(self._OnSignSwitch, i))))
             else:
                 self.DeclarePerStepUnrestrictedUpdateEvent(self._TrackSign)
@@ -183,18 +202,10 @@ class SaturatedRiseController(TrackingLaw):
 
     def set_initial_filter_state(self, context: Context, e_f=None, v=None) -> None:
         """Sets e_f and v (defaults 0) in ``context``; may be infinite in tanh coordinates."""
-        self.set_law_state(context, self._to_state(self._initial_vector("e_f", e_f),
-                                                   self._initial_vector("v", v)))
+        self.set_law_state(context, self._to_state(initial_filter_vector("e_f", e_f, self._n),
+                                                   initial_filter_vector("v", v, self._n)))
 
     # ----- the law ---------------------------------------------------------------------
-
-    def _initial_vector(self, name, value) -> list:
-        if value is None:
-            return [0.0] * self._n
-        array = np.asarray(value, dtype=float).reshape(-1)
-        if array.size != self._n or np.any(np.isnan(array)):
-            raise ValueError(f"{name} must hold {self._n} numbers; got {value!r}")
-        return array.tolist()
 
     def _to_state(self, e_f: list, v: list) -> np.ndarray:
         x = e_f + v
@@ -275,7 +286,7 @@ class SaturatedRiseController(TrackingLaw):
     def DoGetWitnessFunctions(self, context: Context):
         return self._witnesses
 
-    def _e2_witness(self, i: int, context: Context) -> float:
+    def _CalcE2Witness(self, i: int, context: Context) -> float:
         """e2_i, with an exact zero reported on the side of the held sign."""
         e2 = self._terms.Eval(context).e2[i]
         if e2 != 0.0:

@@ -1,4 +1,6 @@
-"""Sensors of the hardware loop (facts, section 3): encoders, noise, velocity estimation.
+"""Sensors of the hardware loop: encoders, noise, velocity estimation (the authors' real-time
+program: 614,400 counts per revolution, backward difference through a second-order low-pass;
+README, "The loop as it ran on hardware").
 
 Each is a small Drake system on a state-shaped signal ``[q, q']`` (size 2n), so they chain:
 plant state -> ``PositionNoise`` -> ``EncoderQuantizer`` -> ``BackwardDifferenceVelocity``
@@ -23,7 +25,17 @@ from pydrake.systems.primitives import Adder, Demultiplexer, LinearSystem, Matri
 from satrise_drake.systems.expressions import expression_system
 
 
-class EncoderQuantizer(Diagram):
+class _StateSignal:
+    """The port getters of a sensor on the state-shaped signal ``[q, q']``."""
+
+    def get_state_input_port(self):
+        return self.GetInputPort("state")
+
+    def get_state_output_port(self):
+        return self.GetOutputPort("state")
+
+
+class EncoderQuantizer(_StateSignal, Diagram):
     """Rounds positions to whole encoder counts: ``q_m = round(q / d) d``, ``d = 2 pi / N``.
 
     .. pydrake_system::
@@ -64,7 +76,7 @@ class EncoderQuantizer(Diagram):
         return self._step.copy()
 
 
-class PositionNoise(Diagram):
+class PositionNoise(_StateSignal, Diagram):
     """Adds zero-mean Gaussian noise to the positions, a new draw every ``period``.
 
     .. pydrake_system::
@@ -166,7 +178,7 @@ def biquad_state_space(b, a):
             np.array([[1.0, 0.0]]), np.array([[b[0]]]))
 
 
-class BackwardDifferenceVelocity(Diagram):
+class BackwardDifferenceVelocity(_StateSignal, Diagram):
     """Velocity from sampled positions: ``(q_k - q_{k-1}) / T``, optionally low-passed.
 
     .. pydrake_system::
@@ -245,7 +257,7 @@ class _LastSample(LeafSystem):
         return EventStatus.Succeeded()
 
 
-class PositionFreeze(LeafSystem):
+class PositionFreeze(_StateSignal, LeafSystem):
     """A sensor fault: the positions stay at their last value during ``[start, start + D)``.
 
     .. pydrake_system::

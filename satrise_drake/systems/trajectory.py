@@ -9,7 +9,6 @@ from pydrake.symbolic import Variable
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from satrise_drake.systems.expressions import expression_system
-
 from satrise_drake.systems.per_joint import per_joint_arrays
 
 TRAJECTORY_FIELDS = ("offset_deg", "amplitude_deg", "frequency_rad_s", "ramp_per_s3")

@@ -26,13 +26,12 @@ import numpy as np
 
 from satrise_drake.assembly.arm import load_arm
 from satrise_drake.assembly.scenario import Scenario
-from satrise_drake.systems.adaptive_bounded import AdaptiveGains, regressor_bound
+from satrise_drake.systems.adaptive_bounded import AdaptiveGains, feedback_amplitude_available
 from satrise_drake.systems.gain_conditions import linearized_error_poles
 from satrise_drake.systems.pid_antiwindup import PidGains
 from satrise_drake.systems.trajectory import DesiredTrajectory
 
 HARDWARE_SPEED_RAD_S = 500.0  # 0.5 / T at the hardware's 1 kHz
-SEARCHABLE = ("pid-antiwindup", "adaptive-bounded")
 SPEEDS = ("rise", "hardware")  # the loop-speed bounds of ``loop_speed_bound``
 
 
@@ -60,30 +59,49 @@ def loop_speed_bound(scenario: Scenario, speed: str = "rise") -> np.ndarray:
 
 @dataclass
 class GainSpace:
-    """A box of search coordinates ``x`` and the map from ``x`` to a controller's gains."""
+    """A box of search coordinates ``x`` and the map from ``x`` to a controller's gains
+    (a subclass per controller writes ``_gains``)."""
 
     controller: str
+    # The scenario field the gains go to.
+    field: str
     names: list[str]
     lower: np.ndarray
     upper: np.ndarray
     start: np.ndarray
     inertia: np.ndarray
     w_max: np.ndarray
-    available: np.ndarray | None = None  # adaptive: feedback amplitude under the limits
 
-    @property
-    def field(self) -> str:
-        """The scenario field the gains go to."""
-        return self.controller.replace("-", "_")
+    def gains(self, x):
+        """The gains at ``x`` (clipped onto the box)."""
+        return self._gains(np.clip(np.asarray(x, dtype=float), self.lower, self.upper))
 
-    def gains(self, x) -> PidGains | AdaptiveGains:
-        x = np.clip(np.asarray(x, dtype=float), self.lower, self.upper)
+    def _gains(self, x: np.ndarray):
+        raise NotImplementedError
+
+
+@dataclass
+class PidGainSpace(GainSpace):
+    """``m s^3 + kd s^2 + kp s + ki = m (s + w1)(s^2 + 2 zeta w2 s + w2^2)`` per joint."""
+
+    def _gains(self, x: np.ndarray) -> PidGains:
         m, w_max = self.inertia, self.w_max
-        if self.controller == "pid-antiwindup":
-            w1, w2, zeta = w_max * np.exp(x[0:2]), w_max * np.exp(x[2:4]), np.exp(x[4:6])
-            return PidGains(kd=list(m * (w1 + 2 * zeta * w2)),
-                            kp=list(m * (2 * zeta * w1 * w2 + w2 ** 2)),
-                            ki=list(m * w1 * w2 ** 2))
+        w1, w2, zeta = w_max * np.exp(x[0:2]), w_max * np.exp(x[2:4]), np.exp(x[4:6])
+        return PidGains(kd=list(m * (w1 + 2 * zeta * w2)),
+                        kp=list(m * (2 * zeta * w1 * w2 + w2 ** 2)),
+                        ki=list(m * w1 * w2 ** 2))
+
+
+@dataclass
+class AdaptiveGainSpace(GainSpace):
+    """Natural frequency and damping of the feedback's slopes, kp's share of the bounded
+    amplitude, alpha and a scale on the adaptation rates."""
+
+    # The feedback amplitude kp + kv the a-priori bound leaves under the limits.
+    available: np.ndarray | None = None
+
+    def _gains(self, x: np.ndarray) -> AdaptiveGains:
+        m, w_max = self.inertia, self.w_max
         w, zeta = w_max * np.exp(x[0:2]), np.exp(x[2:4])
         share = 1.0 / (1.0 + np.exp(-x[4:6]))
         kp, kv = share * self.available, (1.0 - share) * self.available
@@ -95,29 +113,38 @@ class GainSpace:
                              theta_lower=base.theta_lower, theta_upper=base.theta_upper)
 
 
-def gain_space(scenario: Scenario, controller: str, speed: str = "rise") -> GainSpace:
-    """The search box of ``controller`` (a baseline) on ``scenario`` (two joints)."""
-    if controller not in SEARCHABLE:
-        raise ValueError(f"gains of {controller!r} are not searched (searchable: "
-                         f"{', '.join(SEARCHABLE)}; the saturated RISE law keeps the paper's)")
+def _two_joints(scenario: Scenario) -> None:
     if len(scenario.initial_position_deg) != 2:
         raise ValueError("the gain search is written for the two-link arm")
-    m, w_max = effective_inertia(scenario), loop_speed_bound(scenario, speed)
-    if controller == "pid-antiwindup":
-        return GainSpace(controller, ["log w1/w_max [0]", "log w1/w_max [1]", "log w2/w_max [0]",
-                                      "log w2/w_max [1]", "log zeta [0]", "log zeta [1]"],
-                         lower=np.log([0.02] * 4 + [0.2] * 2), upper=np.zeros(6),
-                         start=np.log([0.5, 0.5, 0.5, 0.5, 0.7, 0.7]), inertia=m, w_max=w_max)
+
+
+def pid_gain_space(scenario: Scenario, speed: str = "rise") -> PidGainSpace:
+    """The PID's search box on ``scenario`` (two joints): ``x = log(w1 / w_max, w2 / w_max,
+    zeta)`` per joint."""
+    _two_joints(scenario)
+    return PidGainSpace(
+        "pid-antiwindup", "pid_antiwindup",
+        ["log w1/w_max [0]", "log w1/w_max [1]", "log w2/w_max [0]", "log w2/w_max [1]",
+         "log zeta [0]", "log zeta [1]"],
+        lower=np.log([0.02] * 4 + [0.2] * 2), upper=np.zeros(6),
+        start=np.log([0.5, 0.5, 0.5, 0.5, 0.7, 0.7]),
+        inertia=effective_inertia(scenario), w_max=loop_speed_bound(scenario, speed))
+
+
+def adaptive_gain_space(scenario: Scenario, speed: str = "rise") -> AdaptiveGainSpace:
+    """The adaptive law's search box on ``scenario`` (two joints)."""
+    _two_joints(scenario)
     bounds = DesiredTrajectory(scenario.trajectory).derivative_bounds(scenario.duration_s)
     box = AdaptiveGains()
-    theta_max = np.maximum(np.abs(box.theta_lower), np.abs(box.theta_upper))
-    feedforward = regressor_bound(bounds[1], bounds[2]) @ theta_max
-    available = 0.999 * (np.asarray(scenario.torque_limits_nm) - feedforward)
-    return GainSpace(
-        controller, ["log w_n/w_max [0]", "log w_n/w_max [1]", "log zeta [0]", "log zeta [1]",
-                     "logit kp share [0]", "logit kp share [1]", "log alpha", "log gamma scale"],
+    available = feedback_amplitude_available(scenario.torque_limits_nm, bounds[1], bounds[2],
+                                             box.theta_lower, box.theta_upper)
+    return AdaptiveGainSpace(
+        "adaptive-bounded", "adaptive_bounded",
+        ["log w_n/w_max [0]", "log w_n/w_max [1]", "log zeta [0]", "log zeta [1]",
+         "logit kp share [0]", "logit kp share [1]", "log alpha", "log gamma scale"],
         lower=np.concatenate([np.log([0.02] * 2 + [0.2] * 2), [-3.0, -3.0],
                               [np.log(0.1), np.log(1e-3)]]),
         upper=np.concatenate([np.zeros(4), [3.0, 3.0], [np.log(100.0), np.log(1e3)]]),
         start=np.concatenate([np.log([0.5, 0.5, 0.7, 0.7]), [0.0, 0.0], [np.log(5.0), 0.0]]),
-        inertia=m, w_max=w_max, available=available)
+        inertia=effective_inertia(scenario), w_max=loop_speed_bound(scenario, speed),
+        available=available)

@@ -1,0 +1,170 @@
+"""A scenario's diagram: the arm, the controller, the sensors, the disturbance, wired by
+``add_tracking_loop``; and what of a scenario a built diagram takes from its Context."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.multibody.tree import SpatialInertia, UnitInertia
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder
+
+from satrise_drake.assembly.arm import load_arm
+from satrise_drake.assembly.controllers import ControllerSpec, controller_spec
+from satrise_drake.assembly.loop import TrackingLoop, add_tracking_loop
+from satrise_drake.assembly.scenario import Scenario, validate_scenario
+from satrise_drake.systems.disturbance import DisturbanceTorque
+from satrise_drake.systems.friction import JointFriction
+from satrise_drake.systems.sensors import (
+    BackwardDifferenceVelocity,
+    EncoderQuantizer,
+    PositionFreeze,
+    PositionNoise,
+)
+from satrise_drake.systems.trajectory import DesiredTrajectory
+
+
+@dataclass
+class Experiment:
+    """A built diagram of a scenario and its tracking loop."""
+
+    scenario: Scenario
+    controller_name: str
+    diagram: Diagram
+    loop: TrackingLoop
+
+    @property
+    def spec(self) -> ControllerSpec:
+        return controller_spec(self.controller_name)
+
+
+def build_experiment(scenario: Scenario, controller: str = "saturated-rise") -> Experiment:
+    """Builds the closed loop of ``scenario`` with the named (registered) controller."""
+    validate_scenario(scenario)
+    spec = controller_spec(controller)
+    builder = DiagramBuilder()
+    plant = load_arm(scenario.model, builder)
+    n = plant.num_velocities()
+    if n != len(scenario.initial_position_deg):
+        raise ValueError(f"scenario 'initial_position_deg' has {len(scenario.initial_position_deg)} "
+                         f"entries, the model {scenario.model!r} has {n} joints")
+    if scenario.payload.mass_kg > 0 and not plant.HasBodyNamed(scenario.payload.link):
+        raise ValueError(f"scenario 'payload.link': the model has no body named "
+                         f"{scenario.payload.link!r}")
+    controller_plant = load_arm(scenario.controller_model) if scenario.controller_model else None
+    loop = add_tracking_loop(
+        builder, plant, spec.make(scenario),
+        trajectory=DesiredTrajectory(scenario.trajectory),
+        torque_limits=scenario.torque_limits_nm,
+        controller_plant=controller_plant,
+        friction=JointFriction(scenario.friction),
+        control_is_acceleration=spec.control_is_acceleration,
+        sensors=make_sensors(scenario, n),
+        control_period_s=scenario.control_period_s,
+        disturbance=make_disturbance(scenario),
+        actuator_limits=list(scenario.actuator_limits_nm),
+        inertia_scale=scenario.controller_inertia_scale,
+        log_period_s=scenario.simulation.log_period_s,
+    )
+    return Experiment(scenario, controller, builder.Build(), loop)
+
+
+def make_disturbance(scenario: Scenario) -> DisturbanceTorque | None:
+    """The scenario's disturbance torque, or None."""
+    config = scenario.disturbance
+    if not config.any:
+        return None
+    return DisturbanceTorque(config.sine_amplitude_nm, config.sine_frequency_rad_s,
+                             config.step_amplitude_nm, config.step_start_s,
+                             config.step_duration_s,
+                             num_joints=len(scenario.initial_position_deg))
+
+
+def make_sensors(scenario: Scenario, n: int) -> list:
+    """The scenario's sensor chain: a position fault, noise, encoder counts, then velocity
+    estimation."""
+    config, period = scenario.sensors, scenario.control_period_s
+    sensors = []
+    fault = scenario.sensor_fault
+    if fault.position_freeze_duration_s > 0:
+        sensors.append(PositionFreeze(n, fault.position_freeze_start_s,
+                                      fault.position_freeze_duration_s, period or 1e-3))
+    if config.position_noise_std_rad:
+        sensors.append(PositionNoise(n, config.position_noise_std_rad, period,
+                                     seed=int(config.noise_seed)))
+    if config.encoder_counts_per_rev:
+        sensors.append(EncoderQuantizer(n, config.encoder_counts_per_rev))
+    if config.backward_difference_velocity:
+        sensors.append(BackwardDifferenceVelocity(
+            n, period, cutoff_hz=config.velocity_filter_cutoff_hz or None,
+            damping=config.velocity_filter_damping))
+    return sensors
+
+
+# ----- what a built diagram takes from its Context --------------------------------------
+
+
+def _set_initial_state(experiment: Experiment, context: Context, scenario: Scenario) -> None:
+    plant = experiment.loop.plant
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    plant.SetPositions(plant_context, np.radians(scenario.initial_position_deg))
+    plant.SetVelocities(plant_context, np.radians(scenario.initial_velocity_deg_s))
+
+
+def _set_friction(experiment: Experiment, context: Context, scenario: Scenario) -> None:
+    friction = experiment.loop.friction
+    if friction is not None:
+        friction.set_friction(friction.GetMyMutableContextFromRoot(context), scenario.friction)
+
+
+def _set_payload(experiment: Experiment, context: Context, scenario: Scenario) -> None:
+    """A payload from the start; one attached later is attached by the run at its time
+    (``attach_payload``)."""
+    if scenario.payload.mass_kg > 0 and scenario.payload.attach_time_s == 0.0:
+        attach_payload(experiment, context, scenario)
+
+
+# The scenario fields a built diagram takes from its Context, each with what sets it there.
+CONTEXT_SETTERS = {
+    "initial_position_deg": _set_initial_state,
+    "initial_velocity_deg_s": _set_initial_state,
+    "friction": _set_friction,
+    "payload": _set_payload,
+}
+# The scenario fields a run reads and the diagram does not: its name and its window.
+RUN_FIELDS = ("name", "duration_s", "steady_state_from_s", "reference_scenario")
+# Runs that differ only in these share a diagram (``structure_key``); any other difference
+# needs a new build.
+CONTEXT_FIELDS = RUN_FIELDS + tuple(CONTEXT_SETTERS)
+
+
+def set_context(experiment: Experiment, context: Context, scenario: Scenario) -> None:
+    """Sets in ``context`` (of ``experiment``'s diagram) everything of ``scenario`` that the
+    diagram takes from its Context (``CONTEXT_SETTERS``)."""
+    for setter in dict.fromkeys(CONTEXT_SETTERS.values()):
+        setter(experiment, context, scenario)
+
+
+def attach_payload(experiment: Experiment, context: Context, scenario: Scenario) -> None:
+    """Adds ``scenario``'s payload (a point mass) to its link in the simulated plant."""
+    payload = scenario.payload
+    plant = experiment.loop.plant
+    try:
+        body = plant.GetBodyByName(payload.link)
+    except RuntimeError:
+        raise ValueError(f"scenario 'payload.link': no body named {payload.link!r}") from None
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    p = np.array([payload.distance_m, 0.0, 0.0])
+    inertia = body.CalcSpatialInertiaInBodyFrame(plant_context)
+    inertia += SpatialInertia(payload.mass_kg, p, UnitInertia.PointMass(p))
+    body.SetSpatialInertiaInBodyFrame(plant_context, inertia)
+
+
+def structure_key(scenario: Scenario, controller: str) -> str:
+    """What fixes the diagram of ``scenario`` with ``controller``: every field outside
+    ``CONTEXT_FIELDS``, as text (equal keys: one diagram serves both)."""
+    fields = {key: value for key, value in dataclasses.asdict(scenario).items()
+              if key not in CONTEXT_FIELDS}
+    return json.dumps({"controller": controller, "scenario": fields}, sort_keys=True, default=str)

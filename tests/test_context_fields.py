@@ -1,0 +1,61 @@
+"""CONTEXT_FIELDS is what a built diagram takes from its Context: a run on a reused diagram
+that differs in any one of them equals a run on a diagram built for it."""
+
+import copy
+
+import numpy as np
+import pytest
+
+from satrise_drake.assembly import CONTEXT_FIELDS, load_scenario
+from satrise_drake.assembly.experiment import CONTEXT_SETTERS, RUN_FIELDS
+from satrise_drake.runs.simulate import Runner, simulate
+
+CHANGES = {
+    "name": lambda s: setattr(s, "name", "renamed"),
+    "duration_s": lambda s: setattr(s, "duration_s", 0.3),
+    "steady_state_from_s": lambda s: setattr(s, "steady_state_from_s", 0.05),
+    "reference_scenario": lambda s: setattr(s, "reference_scenario", "paper-experiment"),
+    "initial_position_deg": lambda s: setattr(s, "initial_position_deg", [30.0, -40.0]),
+    "initial_velocity_deg_s": lambda s: setattr(s, "initial_velocity_deg_s", [10.0, -5.0]),
+    "friction": lambda s: setattr(s, "friction", s.friction.scaled([1.3, 0.7])),
+    "payload": lambda s: (setattr(s.payload, "mass_kg", 0.4),
+                          setattr(s.payload, "attach_time_s", 0.1)),
+}
+
+
+def test_the_list_is_the_run_fields_and_the_setters():
+    assert set(CONTEXT_FIELDS) == set(RUN_FIELDS) | set(CONTEXT_SETTERS) == set(CHANGES)
+
+
+@pytest.mark.parametrize("field", CONTEXT_FIELDS)
+def test_a_reused_diagram_gives_the_run_of_a_new_one(field):
+    base = load_scenario()
+    base.duration_s, base.steady_state_from_s = 0.2, 0.1
+    changed = copy.deepcopy(base)
+    CHANGES[field](changed)
+    runner = Runner(base, "pid-antiwindup")
+    assert runner.accepts(changed)
+    reused, fresh = runner.run(changed), simulate(changed, "pid-antiwindup")
+    assert reused.summary.scenario == fresh.summary.scenario == changed.name
+    np.testing.assert_array_equal(reused.t, fresh.t)
+    for name, array in fresh.arrays.items():
+        np.testing.assert_array_equal(reused[name], array, err_msg=f"{field}: {name}")
+    assert reused.summary.rms_error_deg == fresh.summary.rms_error_deg
+
+
+def test_any_other_field_needs_a_new_diagram():
+    base = load_scenario()
+    changed = copy.deepcopy(base)
+    changed.torque_limits_nm = [50.0, 12.0]
+    assert not Runner(base, "pid-antiwindup").accepts(changed)
+
+
+def test_a_payload_from_the_start_too():
+    base = load_scenario()
+    base.duration_s, base.steady_state_from_s = 0.2, 0.1
+    changed = copy.deepcopy(base)
+    changed.payload.mass_kg = 0.4  # attach_time_s 0: set with the Context
+    reused = Runner(base, "pid-antiwindup").run(changed)
+    fresh = simulate(changed, "pid-antiwindup")
+    np.testing.assert_array_equal(reused["q"], fresh["q"])
+    assert not np.array_equal(fresh["q"], simulate(base, "pid-antiwindup")["q"])
