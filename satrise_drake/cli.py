@@ -6,11 +6,15 @@ import argparse
 import json
 import math
 import os
+import signal
 import sys
+import threading
 
 from satrise_drake.assembly.controllers import controller_names, tunable_controllers
 from satrise_drake.assembly.gain_space import SPEEDS
+from satrise_drake.assembly.limits import LIMITS, Limits
 from satrise_drake.assembly.scenario import DEFAULT_SCENARIO, load_scenario, shipped_scenarios
+from satrise_drake.outputs.files import check_output_file, check_output_path, output_lock
 from satrise_drake.studies.tune import SAMPLERS
 from satrise_drake.systems.saturated_rise import SIGN_MODES
 
@@ -75,11 +79,24 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _fps(text: str) -> float:
+    value = _positive_float(text)
+    if value > LIMITS.fps:
+        raise argparse.ArgumentTypeError(f"at most {LIMITS.fps:g} frames per second: {text!r}")
+    return value
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with a one-line error (no usage block) and exit code 2."""
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def max_duration(command) -> None:
+    command.add_argument("--max-duration", type=_positive_float, default=LIMITS.duration_s,
+                         metavar="S", help=f"refuse runs longer than this [s] (default "
+                                           f"{LIMITS.duration_s:g})")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -95,6 +112,10 @@ def _parser() -> argparse.ArgumentParser:
                      help="controller name (default saturated-rise)")
     sim.add_argument("--duration", type=_positive_float, metavar="S",
                      help="simulated time [s] (default: the scenario's)")
+    sim.add_argument("--steady-from", type=float, metavar="S",
+                     help="steady state from this time [s] (default: the scenario's); it must "
+                          "start within the run")
+    max_duration(sim)
     sim.add_argument("--gains", metavar="FILE",
                      help="a gains file (as `tune` writes) applied to the scenario")
     sim.add_argument("--sign-mode", choices=SIGN_MODES,
@@ -103,7 +124,7 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", required=True, metavar="DIR", help="output folder")
     sim.add_argument("--html", metavar="FILE",
                      help="also write a standalone Meshcat animation of the run (offline HTML)")
-    sim.add_argument("--fps", type=_positive_float, default=30.0,
+    sim.add_argument("--fps", type=_fps, default=30.0,
                      help="frames per second of the --html animation (default 30)")
     sim.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -112,6 +133,9 @@ def _parser() -> argparse.ArgumentParser:
                       help=f"shipped scenario name or YAML file (default {DEFAULT_SCENARIO})")
     cmp_.add_argument("--duration", type=_positive_float, metavar="S",
                       help="simulated time [s] (default: the scenario's)")
+    cmp_.add_argument("--steady-from", type=float, metavar="S",
+                      help="steady state from this time [s] (default: the scenario's)")
+    max_duration(cmp_)
     cmp_.add_argument("--out", required=True, metavar="DIR", help="output folder")
     cmp_.add_argument("--gains", metavar="FILE",
                       help="a gains file (as `tune` writes) applied to the scenario")
@@ -121,7 +145,7 @@ def _parser() -> argparse.ArgumentParser:
     cmp_.add_argument("--html", metavar="FILE",
                       help="also write one animation per controller: FILE's name with "
                            "-<controller> before its extension")
-    cmp_.add_argument("--fps", type=_positive_float, default=30.0,
+    cmp_.add_argument("--fps", type=_fps, default=30.0,
                       help="frames per second of the --html animations (default 30)")
     cmp_.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -130,6 +154,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="a case list YAML (default: the shipped models/robustness.cases.yaml)")
     rob.add_argument("--out", required=True, metavar="DIR", help="output folder")
     rob.add_argument("--quiet", action="store_true", help="no progress lines")
+    max_duration(rob)
 
     shot = commands.add_parser("screenshot", help="render an exported HTML file to PNG "
                                                    "in headless Chromium")
@@ -139,6 +164,9 @@ def _parser() -> argparse.ArgumentParser:
                       help="seconds of animation to play before the picture (default 1)")
 
     def cluster_options(command):
+        command.add_argument("--max-runs", type=_positive_int, default=LIMITS.study_runs,
+                             metavar="N", help=f"refuse a study of more runs (default "
+                                               f"{LIMITS.study_runs:,})")
         command.add_argument("--scheduler", metavar="ADDRESS",
                              help="an existing Dask scheduler (tcp://host:port); default: a "
                                   "LocalCluster started and stopped by this command")
@@ -203,26 +231,48 @@ def _scenario_with_gains(name: str, gains_file: str | None):
     return scenario
 
 
+def _study_exit(what: str, rows: list[dict], missing: int, reason: str, path) -> int:
+    """The exit code of a study that wrote ``path``: 130 if interrupted, 1 if any run did not
+    finish, else 0; one line on stderr for each of the first two."""
+    failed = sum(r.get("status") != "ok" for r in rows)
+    if missing:
+        print(f"{PROG}: error: {what} {reason}: {missing} runs did not finish; wrote the "
+              f"{len(rows)} that did to {path}", file=sys.stderr)
+        return 130 if reason == "interrupted" else 1
+    if failed:
+        print(f"{PROG}: error: {failed} of {len(rows)} runs did not finish ok (their rows say "
+              f"why); wrote {path}", file=sys.stderr)
+        return 1
+    return 0
+
+
 def _sweep(args) -> int:
     import time
 
     from satrise_drake.outputs.study import write_sweep
-    from satrise_drake.studies.cluster import dask_client
+    from satrise_drake.studies.cluster import StudyInterrupted, dask_client
     from satrise_drake.studies.sweep import check_sweep_config, load_sweep_config, run_sweep
 
+    out = check_output_path(args.out)
     config = load_sweep_config(args.config)
     base = check_sweep_config(config)
     start = time.perf_counter()
-    with dask_client(args.scheduler, args.workers) as client:
-        workers = len(client.scheduler_info()["workers"])
-        rows = run_sweep(config, client, None if args.quiet else RunCounter(), base=base)
-    wall = time.perf_counter() - start
-    table = write_sweep(rows, config, base.actuator_limits_nm, args.out, wall, workers)
-    bad = [r for r in rows if r["status"] != "ok"]
-    print(f"{PROG}: {len(rows)} runs in {wall:.0f} s on {workers} workers "
-          f"({60 * len(rows) / wall:.1f} per minute); {len(bad)} did not finish; wrote {table} "
-          f"and {os.path.join(args.out, 'sweep.md')}", file=sys.stderr)
-    return 0
+    missing, reason, workers = 0, "", None
+    with output_lock(out):
+        try:
+            with dask_client(args.scheduler, args.workers) as client:
+                workers = len(client.scheduler_info()["workers"])
+                rows = run_sweep(config, client, None if args.quiet else RunCounter(), base=base)
+        except StudyInterrupted as stop:
+            rows, missing, reason = stop.rows, stop.missing, stop.reason
+        wall = time.perf_counter() - start
+        table = write_sweep(rows, config, base.actuator_limits_nm, out, wall, workers, missing)
+    if not missing:
+        bad = sum(r["status"] != "ok" for r in rows)
+        print(f"{PROG}: {len(rows)} runs in {wall:.0f} s on {workers} workers "
+              f"({60 * len(rows) / wall:.1f} per minute); {bad} did not finish; wrote {table} "
+              f"and {os.path.join(out, 'sweep.md')}", file=sys.stderr)
+    return _study_exit("the sweep", rows, missing, reason, table)
 
 
 def _tune(args) -> int:
@@ -230,14 +280,24 @@ def _tune(args) -> int:
     from satrise_drake.studies.cluster import dask_client
     from satrise_drake.studies.tune import tune
 
+    out = check_output_path(args.out)
     scenarios = [load_scenario(name) for name in args.scenario]
-    with dask_client(args.scheduler, args.workers) as client:
-        workers = len(client.scheduler_info()["workers"])
-        result = tune(args.controller, scenarios, client, trials=args.trials, batch=workers,
-                      seed=args.seed, speed=args.speed, duration_s=args.duration,
-                      steady_state_from_s=args.steady_from, sampler=args.sampler,
-                      progress=None if args.quiet else RunCounter("trials"))
-    path = write_tune(result, args.out)
+    with output_lock(out):
+        with dask_client(args.scheduler, args.workers) as client:
+            workers = len(client.scheduler_info()["workers"])
+            result = tune(args.controller, scenarios, client, trials=args.trials, batch=workers,
+                          seed=args.seed, speed=args.speed, duration_s=args.duration,
+                          steady_state_from_s=args.steady_from, sampler=args.sampler,
+                          progress=None if args.quiet else RunCounter("trials"))
+        path = write_tune(result, out)
+    if result.missing:
+        print(f"{PROG}: error: the search {result.interrupted}: {result.missing} trials did not "
+              f"run; wrote the {len(result.trials)} that did to {path}", file=sys.stderr)
+        return 130 if result.interrupted == "interrupted" else 1
+    if not result.feasible:
+        print(f"{PROG}: error: no trial of {len(result.trials)} was feasible; no gains.yaml "
+              f"(see {path})", file=sys.stderr)
+        return 1
     print(f"{PROG}: best of {len(result.trials)} trials: summed steady-state RMS error "
           f"{result.best_value:.5f} deg; wrote {path}", file=sys.stderr)
     return 0
@@ -245,37 +305,49 @@ def _tune(args) -> int:
 
 def _region(args) -> int:
     from satrise_drake.outputs.study import write_region
-    from satrise_drake.studies.cluster import dask_client
-    from satrise_drake.studies.region import initial_offset_deg, region
+    from satrise_drake.studies.cluster import StudyInterrupted, dask_client
+    from satrise_drake.studies.region import initial_offset_deg, offsets_grid, region
 
+    out = check_output_path(args.out)
     scenario = load_scenario(args.scenario)
-    with dask_client(args.scheduler, args.workers) as client:
-        rows = region(scenario, args.controller, client, span_turns=args.span_turns,
-                      points=args.points, threshold_deg=args.threshold_deg,
-                      duration_s=args.duration, steady_state_from_s=args.steady_from,
-                      switch_resolution_s=args.switch_resolution,
-                      progress=None if args.quiet else RunCounter())
-    steady = scenario.steady_state_from_s if args.steady_from is None else args.steady_from
-    path = write_region(rows, args.controller, scenario.name, args.threshold_deg, steady,
-                        args.out, initial_offset_deg(scenario))
-    print(f"{PROG}: {sum(r['converged'] for r in rows)} of {len(rows)} initial offsets "
-          f"converge; wrote {path}", file=sys.stderr)
-    return 0
+    offsets = offsets_grid(args.span_turns, args.points)
+    missing, reason = 0, ""
+    with output_lock(out):
+        try:
+            with dask_client(args.scheduler, args.workers) as client:
+                rows = region(scenario, args.controller, client, span_turns=args.span_turns,
+                              points=args.points, threshold_deg=args.threshold_deg,
+                              duration_s=args.duration, steady_state_from_s=args.steady_from,
+                              switch_resolution_s=args.switch_resolution,
+                              progress=None if args.quiet else RunCounter())
+        except StudyInterrupted as stop:
+            rows, missing, reason = stop.rows, stop.missing, stop.reason
+        steady = scenario.steady_state_from_s if args.steady_from is None else args.steady_from
+        path = write_region(rows, args.controller, scenario.name, args.threshold_deg, steady,
+                            out, initial_offset_deg(scenario), offsets)
+    if not missing:
+        print(f"{PROG}: {sum(r['converged'] for r in rows)} of {len(rows)} initial offsets "
+              f"converge; wrote {path}", file=sys.stderr)
+    return _study_exit("the region map", rows, missing, reason, path)
 
 
 def _simulate(args) -> int:
     from satrise_drake.outputs.report import write_run
     from satrise_drake.runs.simulate import simulate
 
+    out = check_output_path(args.out)
+    html = None if args.html is None else check_output_file(args.html, "HTML file", inside=out)
     scenario = _scenario_with_gains(args.scenario, args.gains)
+    scenario = scenario.with_run_window(args.duration, args.steady_from)
     if args.sign_mode:
         scenario.saturated_rise.sign_mode = args.sign_mode
     progress = None if args.quiet else ProgressBar()
-    run = simulate(scenario, args.controller, duration_s=args.duration, progress=progress)
-    write_run(run, args.out, scenario.torque_limits_nm)
+    with output_lock(out):
+        run = simulate(scenario, args.controller, progress=progress)
+        write_run(run, out, scenario.torque_limits_nm)
     print(json.dumps(run.summary.to_dict(), indent=2))
-    if args.html:
-        _write_html(run, scenario, args.html, args.fps, args.quiet)
+    if html:
+        _write_html(run, scenario, html, args.fps, args.quiet)
     if not args.quiet:
         stats = run.stats
         print(f"{PROG}: {run.summary.duration_s:g} s simulated in {run.summary.wall_time_s:.1f} s; "
@@ -308,14 +380,16 @@ def _robustness(args) -> int:
     from satrise_drake.outputs.robustness import write_robustness
     from satrise_drake.runs.robustness import load_cases, robustness
 
+    out = check_output_path(args.out)
     cases = load_cases(args.cases)
 
     def progress(case, controller):
         if not args.quiet:
             print(f"{PROG}: {case}: {controller}", file=sys.stderr)
 
-    results = robustness(cases, progress=progress)
-    write_robustness(results, args.out)
+    with output_lock(out):
+        results = robustness(cases, progress=progress)
+        write_robustness(results, out)
     failed = [f"{r.case.name}/{name}" for r in results for name, run in r.runs.items()
               if not run.summary.all_finite] + [f"{r.case.name}/{name} (refused)"
                                                 for r in results for name in r.refused]
@@ -331,7 +405,15 @@ def _compare(args) -> int:
     from satrise_drake.outputs.comparison import write_comparison
     from satrise_drake.runs.compare import compare
 
+    out = check_output_path(args.out)
+    html = None if args.html is None else check_output_file(args.html, "HTML file", inside=out)
     scenario = _scenario_with_gains(args.scenario, args.gains)
+    beside = scenario.reference_scenario if args.beside is None else args.beside
+    reference_scenario = load_scenario(beside) if beside else None  # bad names fail first
+    scenario = scenario.with_run_window(args.duration, args.steady_from)
+    if reference_scenario is not None:
+        reference_scenario = reference_scenario.with_run_window(scenario.duration_s,
+                                                                scenario.steady_state_from_s)
 
     def progress(name):
         if args.quiet:
@@ -339,18 +421,17 @@ def _compare(args) -> int:
         print(f"{PROG}: {name}", file=sys.stderr)
         return ProgressBar()
 
-    beside = scenario.reference_scenario if args.beside is None else args.beside
-    reference_scenario = load_scenario(beside) if beside else None  # Bad names fail first.
-    runs = compare(scenario, duration_s=args.duration, progress=progress)
-    reference, reference_name = None, ""
-    if reference_scenario is not None:
-        reference_name = reference_scenario.name
-        reference = compare(reference_scenario, duration_s=args.duration, progress=progress)
-    write_comparison(runs, args.out, scenario.name, scenario.torque_limits_nm, reference,
-                     reference_name)
+    with output_lock(out):
+        runs = compare(scenario, progress=progress)
+        reference, reference_name = None, ""
+        if reference_scenario is not None:
+            reference_name = reference_scenario.name
+            reference = compare(reference_scenario, progress=progress)
+        write_comparison(runs, out, scenario.name, scenario.torque_limits_nm, reference,
+                         reference_name)
     print(json.dumps({"controllers": {n: r.summary.to_dict() for n, r in runs.items()}}, indent=2))
-    if args.html:
-        stem, ext = os.path.splitext(args.html)
+    if html:
+        stem, ext = os.path.splitext(html)
         for name, run in runs.items():
             _write_html(run, scenario, f"{stem}-{name}{ext or '.html'}", args.fps, args.quiet)
     failed = [f"{name}: {run.failure}" for name, run in runs.items() if run.failure]
@@ -371,9 +452,20 @@ COMMANDS = {"simulate": _simulate, "compare": _compare, "screenshot": _screensho
             "scenarios": _scenarios}
 
 
+def _terminate(signum, frame):
+    raise KeyboardInterrupt  # SIGTERM ends a command as SIGINT does: nothing half-written
+
+
 def main(argv: list[str] | None = None) -> int:
+    vars(LIMITS).update(vars(Limits()))  # the defaults, whatever an earlier call here set
     args = _parser().parse_args(argv)
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _terminate)
     try:
+        if getattr(args, "max_duration", None):
+            LIMITS.duration_s = args.max_duration
+        if getattr(args, "max_runs", None):
+            LIMITS.study_runs = args.max_runs
         return COMMANDS[args.command](args)
     except ValueError as error:
         print(f"{PROG}: error: {error}", file=sys.stderr)

@@ -104,7 +104,7 @@ def test_cli_html_leaves_no_server_behind(tmp_path):
     before = listening(ports)
     out = tmp_path / "run"
     result = subprocess.run(
-        [sys.executable, "-m", "satrise_drake.cli", "simulate", "--duration", "0.5", "--out",
+        [sys.executable, "-m", "satrise_drake.cli", "simulate", "--duration", "0.5", "--steady-from", "0.2", "--out",
          str(out), "--html", str(out / "arm.html"), "--quiet"],
         capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL, check=False)
     assert result.returncode == 0, result.stderr

@@ -29,7 +29,8 @@ def test_bad_scenario_file(tmp_path, capsys, case):
     controller = "adaptive-bounded" if case == "adaptive bound" else "pid-antiwindup"
     out = tmp_path / "out"
     code = run_cli(["simulate", "--scenario", str(path), "--controller", controller,
-                    "--duration", "0.1", "--out", str(out), "--quiet"])
+                    "--duration", "0.1", "--steady-from", "0.05", "--out", str(out),
+                    "--quiet"])
     err = capsys.readouterr().err
     assert code == 2
     assert message in err and err.count("\n") == 1 and "Traceback" not in err
@@ -68,7 +69,7 @@ def test_a_diverging_run_says_when_and_what(tmp_path, capsys):
     path = tmp_path / "literal.yaml"
     path.write_text("saturated_rise:\n  projection:\n    coordinates: raw\n")
     out = tmp_path / "out"
-    assert run_cli(["simulate", "--scenario", str(path), "--duration", "0.05", "--out", str(out),
+    assert run_cli(["simulate", "--scenario", str(path), "--duration", "0.05", "--steady-from", "0.02", "--out", str(out),
                     "--quiet"]) == 1
     err = capsys.readouterr().err
     assert "integration failed at t = 0.00" in err and "NaN" in err and err.count("\n") == 1

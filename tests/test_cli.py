@@ -10,7 +10,8 @@ from satrise_drake.cli import main
 
 def test_simulate_writes_every_file(tmp_path, capsys):
     out = tmp_path / "run"
-    assert main(["simulate", "--duration", "0.6", "--out", str(out), "--quiet"]) == 0
+    assert main(["simulate", "--duration", "0.6", "--steady-from", "0.3", "--out", str(out),
+                 "--quiet"]) == 0
     assert sorted(os.listdir(out)) == ["log.npz", "summary.json", "torque.png", "tracking_error.png"]
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary) == SUMMARY_KEYS
@@ -31,7 +32,7 @@ def test_simulate_writes_every_file(tmp_path, capsys):
 @pytest.mark.parametrize("controller", ["pid-antiwindup", "adaptive-bounded"])
 def test_simulate_accepts_every_controller(tmp_path, capsys, controller):
     out = tmp_path / controller
-    assert main(["simulate", "--controller", controller, "--duration", "0.3", "--out", str(out),
+    assert main(["simulate", "--controller", controller, "--duration", "0.3", "--steady-from", "0.1", "--out", str(out),
                  "--quiet"]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["controller"] == controller and summary["sign_switch_events"] is None
@@ -63,6 +64,7 @@ def test_bad_scenario_file_names_the_field(tmp_path, capsys):
 def test_unwritable_output(tmp_path, capsys):
     blocker = tmp_path / "file"
     blocker.write_text("x")
-    code = main(["simulate", "--duration", "0.05", "--out", str(blocker / "sub"), "--quiet"])
+    code = main(["simulate", "--duration", "0.05", "--steady-from", "0.02", "--out",
+                 str(blocker / "sub"), "--quiet"])
     assert code == 2
     assert "cannot write output folder" in capsys.readouterr().err

@@ -13,7 +13,8 @@ from satrise_drake.runs.run import Run, Summary
 @pytest.mark.slow
 def test_short_compare_run(tmp_path, capsys):
     out = tmp_path / "cmp"
-    assert main(["compare", "--duration", "1.0", "--out", str(out), "--quiet"]) == 0
+    assert main(["compare", "--duration", "1.0", "--steady-from", "0.5", "--out", str(out),
+                 "--quiet"]) == 0
     assert sorted(os.listdir(out)) == ["comparison.json", "comparison.md",
                                        "fig1_tracking_errors.png", "fig2_torques.png"]
     data = json.loads((out / "comparison.json").read_text())
@@ -22,9 +23,11 @@ def test_short_compare_run(tmp_path, capsys):
         assert set(summary) == SUMMARY_KEYS
         assert summary["controller"] == name and summary["all_finite"]
         assert np.all(np.array(summary["max_abs_torque_nm"]) <= [60.0, 15.0])
-        assert summary["rms_error_deg"] == [None, None]  # 1 s run: no steady state
-    assert "No ranking" in (out / "comparison.md").read_text()
-    capsys.readouterr()
+        assert all(e > 0 for e in summary["rms_error_deg"])  # a steady state inside the run
+    assert "## Rankings" in (out / "comparison.md").read_text()
+    # A run that ends before its steady state is refused up front.
+    assert main(["compare", "--duration", "1.0", "--out", str(out), "--quiet"]) == 2
+    assert "not within the 1 s runs" in capsys.readouterr().err
 
 
 def fake_run(name, errors):
@@ -50,3 +53,9 @@ def test_report_states_the_rankings_and_the_paper_figures():
     assert "as on the paper's hardware: **no**" in text
     assert "**does not hold** here" in text
     assert "Joint 2: lowest steady-state RMS error: **adaptive bounded-torque**" in text
+
+
+def test_report_without_a_steady_state_has_no_ranking():
+    runs = {"pid-antiwindup": fake_run("pid-antiwindup", [float("nan")] * 2),
+            "saturated-rise": fake_run("saturated-rise", [0.001, 0.002])}
+    assert "No ranking" in comparison_markdown(runs, "s")

@@ -140,7 +140,8 @@ def test_sweep_command_writes_table_report_and_figures(tmp_path, sweep_file, cap
     out = tmp_path / "sweep"
     code, err = _cli(capsys, ["sweep", "--config", str(sweep_file), "--out", str(out),
                             "--workers", "2", "--quiet"])
-    assert code == 0, err
+    # The negative payloads fail (rows that say why): exit 1, with the table written.
+    assert code == 1 and "4 of 8 runs did not finish ok" in err, err
     from satrise_drake.outputs.study import read_table
 
     rows = read_table(out / "runs.parquet")
@@ -198,10 +199,10 @@ def test_tune_writes_a_gains_file_that_simulate_and_compare_accept(tmp_path, cap
     assert tuned.pid_antiwindup.kp == pytest.approx(gains["pid_antiwindup"]["kp"])
     assert (out / "history.parquet").exists() and "3 trials" in (out / "tune.md").read_text()
     code, err = _cli(capsys, ["simulate", "--controller", "pid-antiwindup", "--gains",
-                                  str(out / "gains.yaml"), "--duration", "0.2", "--out",
+                                  str(out / "gains.yaml"), "--duration", "0.2", "--steady-from", "0.1", "--out",
                                   str(tmp_path / "sim"), "--quiet"])
     assert code == 0, err
-    code, err = _cli(capsys, ["compare", "--gains", str(out / "gains.yaml"), "--duration", "0.2",
+    code, err = _cli(capsys, ["compare", "--gains", str(out / "gains.yaml"), "--duration", "0.2", "--steady-from", "0.1",
                             "--out", str(tmp_path / "cmp"), "--quiet", "--beside", ""])
     assert code == 0, err
     bad = tmp_path / "bad.yaml"

@@ -9,6 +9,7 @@ from importlib import resources
 import numpy as np
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import DiagramBuilder
 
 
@@ -64,6 +65,13 @@ def load_arm(urdf_path: str, builder: DiagramBuilder | None = None) -> Multibody
         raise ValueError(
             f"model {path!r} must have one actuated joint per degree of freedom with nq == nv; "
             f"got nq={plant.num_positions()}, nv={n}, actuators={plant.num_actuators()}")
+    context = plant.CreateDefaultContext()
+    for index in range(1, plant.num_bodies()):  # 0 is the world
+        body = plant.get_body(BodyIndex(index))
+        inertia = body.CalcSpatialInertiaInBodyFrame(context)
+        if not (inertia.get_mass() >= 0 and inertia.IsPhysicallyValid()):
+            raise ValueError(f"model {path!r}: body {body.name()!r} has no physical inertia "
+                             f"(mass {inertia.get_mass():g} kg)")
     return plant
 
 

@@ -54,6 +54,9 @@ def build_experiment(scenario: Scenario, controller: str = "saturated-rise") -> 
         raise ValueError(f"scenario 'payload.link': the model has no body named "
                          f"{scenario.payload.link!r}")
     controller_plant = load_arm(scenario.controller_model) if scenario.controller_model else None
+    if controller_plant is not None and controller_plant.num_velocities() != n:
+        raise ValueError(f"scenario 'controller_model' {scenario.controller_model!r} has "
+                         f"{controller_plant.num_velocities()} joints, the model {n}")
     loop = add_tracking_loop(
         builder, plant, spec.make(scenario),
         trajectory=DesiredTrajectory(scenario.trajectory),

@@ -9,10 +9,12 @@ import typing
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.common.yaml import yaml_dump, yaml_load, yaml_load_typed
-from pydrake.systems.analysis import SimulatorConfig
+import yaml
+from pydrake.common.yaml import yaml_dump, yaml_load_typed
+from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
 from satrise_drake.assembly.arm import models_dir
+from satrise_drake.assembly.limits import LIMITS, check_duration
 from satrise_drake.systems.adaptive_bounded import AdaptiveGains
 from satrise_drake.systems.disturbance import disturbance_arrays
 from satrise_drake.systems.friction import FrictionParams
@@ -232,7 +234,9 @@ class Scenario:
         """
         s = copy.deepcopy(self)
         if duration_s:
-            s.duration_s = float(duration_s)
+            if not (math.isfinite(duration_s) and duration_s > 0):
+                raise ValueError(f"the run's duration must be positive; got {duration_s}")
+            s.duration_s = float(check_duration(duration_s, "the run's duration"))
         if steady_state_from_s is not None:
             s.steady_state_from_s = float(steady_state_from_s)
         if not s.steady_state_from_s >= 0:
@@ -262,19 +266,51 @@ def scenario_path(name_or_file: str) -> str:
                      f"({', '.join(shipped)}) nor a file")
 
 
+def excerpt(value, limit: int = 60) -> str:
+    """A short ``repr`` of ``value`` for a message (never a whole file)."""
+    text = repr(value)
+    return text if len(text) <= limit else f"{text[:limit - 5]}...{text[-2:]}"
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """PyYAML's safe loader that refuses a key written twice in one mapping."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"the key {key!r} appears twice", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
 def read_yaml_file(path: str, kind: str):
-    """The parsed contents of the YAML file ``path`` (a ``kind`` file, for the messages).
+    """The parsed contents of the YAML file ``path`` (a ``kind`` file, for the messages),
+    read strictly: at most ``LIMITS.file_bytes``, no key twice in a mapping, no key of the
+    top level that begins with ``_`` (Drake's reader would drop it silently).
 
     Raises:
-        ValueError: one line: the file is missing, or not valid YAML and why.
+        ValueError: one line: the file is missing, too large, or not valid YAML and why.
     """
     if not os.path.isfile(path):
         raise ValueError(f"{kind} file not found: {path!r}")
+    size = os.path.getsize(path)
+    if size > LIMITS.file_bytes:
+        raise ValueError(f"{kind} file {path!r} has {size:,} bytes, above the limit of "
+                         f"{LIMITS.file_bytes:,}")
     try:
-        return yaml_load(filename=path)
-    except Exception as error:  # noqa: BLE001 (any parse failure becomes one line)
-        raise ValueError(f"{kind} file {path!r} is not valid YAML: "
-                         f"{' '.join(str(error).split())}") from None
+        with open(path, encoding="utf-8") as f:
+            raw = yaml.load(f, Loader=_StrictLoader)  # noqa: S506 (a safe loader)
+    except (yaml.YAMLError, UnicodeDecodeError) as error:
+        message = " ".join(str(error).split())
+        raise ValueError(f"{kind} file {path!r} is not valid YAML: {message[:200]}") from None
+    if isinstance(raw, dict):
+        hidden = sorted(str(key) for key in raw if str(key).startswith("_"))
+        if hidden:
+            raise ValueError(f"{kind} file {path!r}: unknown field {hidden[0]!r}")
+    return raw
 
 
 def load_scenario(name_or_file: str = DEFAULT_SCENARIO) -> Scenario:
@@ -289,7 +325,7 @@ def load_scenario(name_or_file: str = DEFAULT_SCENARIO) -> Scenario:
         raw = {}
     _check_fields(Scenario, raw, prefix="")
     try:
-        scenario = yaml_load_typed(schema=Scenario, filename=path, defaults=Scenario())
+        scenario = yaml_load_typed(schema=Scenario, data=yaml_dump(raw), defaults=Scenario())
     except Exception as error:  # noqa: BLE001 (any schema failure becomes one line)
         message = " ".join(str(error).split())
         raise ValueError(f"invalid scenario file {path!r}: {message}") from None
@@ -360,18 +396,25 @@ def validate_scenario(scenario: Scenario) -> Scenario:
         value = getattr(scenario, name)
         if not math.isfinite(value) or value <= 0:
             raise ValueError(f"scenario '{name}' must be positive; got {value}")
+    check_duration(scenario.duration_s, "scenario 'duration_s'")
     if not math.isfinite(scenario.steady_state_from_s) or scenario.steady_state_from_s < 0:
         raise ValueError("scenario 'steady_state_from_s' must be >= 0; "
                          f"got {scenario.steady_state_from_s}")
-    if not math.isfinite(scenario.control_period_s) or scenario.control_period_s < 0:
+    period = scenario.control_period_s
+    if not math.isfinite(period) or period < 0:
         raise ValueError(f"scenario 'control_period_s' must be >= 0 (0 = continuous); "
-                         f"got {scenario.control_period_s}")
+                         f"got {period}")
+    if 0 < period < LIMITS.min_period_s:
+        raise ValueError(f"scenario 'control_period_s' must be 0 (continuous) or at least "
+                         f"{LIMITS.min_period_s:g} s; got {period}")
     for name in ("controller_inertia_scale", "actuator_limit_scale"):
         _scalar(name, getattr(scenario, name), positive=True)
     for name in ("mass_kg", "attach_time_s"):
         _scalar(f"payload.{name}", getattr(scenario.payload, name))
-    if not math.isfinite(scenario.payload.distance_m):
-        raise ValueError("scenario 'payload.distance_m' must be finite; "
+    if not (math.isfinite(scenario.payload.distance_m)
+            and abs(scenario.payload.distance_m) <= MAX_PAYLOAD_DISTANCE_M):
+        raise ValueError(f"scenario 'payload.distance_m' must be within "
+                         f"+-{MAX_PAYLOAD_DISTANCE_M:g} m (a point on the link); "
                          f"got {scenario.payload.distance_m}")
     for name in ("position_freeze_start_s", "position_freeze_duration_s"):
         _scalar(f"sensor_fault.{name}", getattr(scenario.sensor_fault, name))
@@ -384,14 +427,14 @@ def validate_scenario(scenario: Scenario) -> Scenario:
     for name in ("encoder_counts_per_rev", "velocity_filter_cutoff_hz", "position_noise_std_rad",
                  "noise_seed"):
         _scalar(f"sensors.{name}", getattr(sensors, name))
+    for name in ("encoder_counts_per_rev", "noise_seed"):
+        value = getattr(sensors, name)
+        if value != int(value):
+            raise ValueError(f"scenario 'sensors.{name}' must be a whole number; got {value}")
     if sensors.velocity_filter_cutoff_hz and not sensors.backward_difference_velocity:
         raise ValueError("scenario 'sensors.velocity_filter_cutoff_hz' filters the backward "
                          "difference: set 'sensors.backward_difference_velocity: true'")
-    sim = scenario.simulation
-    for name in ("accuracy", "max_step_size"):
-        _scalar(f"simulation.simulator.{name}", getattr(sim.simulator, name), positive=True)
-    for name in ("switch_resolution_s", "log_period_s"):
-        _scalar(f"simulation.{name}", getattr(sim, name), positive=True)
+    _check_simulation(scenario.simulation, scenario.duration_s)
     scenario.trajectory.arrays(n)
     scenario.friction.arrays(n)
     from satrise_drake.assembly.controllers import registered_controllers
@@ -405,6 +448,39 @@ def validate_scenario(scenario: Scenario) -> Scenario:
     return scenario
 
 
+# A payload is a point on its link: farther than this from the link's frame it is not.
+MAX_PAYLOAD_DISTANCE_M = 10.0
+
+
+def _check_simulation(sim: SimulationConfig, duration_s: float) -> None:
+    """What Drake's Simulator would refuse only once it runs, and the bounds on effort."""
+    drake = sim.simulator
+    for name in ("accuracy", "max_step_size"):
+        _scalar(f"simulation.simulator.{name}", getattr(drake, name), positive=True)
+    for name in ("switch_resolution_s", "log_period_s"):
+        _scalar(f"simulation.{name}", getattr(sim, name), positive=True)
+    schemes = GetIntegrationSchemes()
+    if drake.integration_scheme not in schemes:
+        raise ValueError(f"scenario 'simulation.simulator.integration_scheme' must be one of "
+                         f"{', '.join(schemes)}; got {excerpt(drake.integration_scheme)}")
+    if sim.switch_resolution_s > drake.max_step_size:
+        raise ValueError(f"scenario 'simulation.switch_resolution_s' ({sim.switch_resolution_s:g} "
+                         f"s) must not exceed 'simulation.simulator.max_step_size' "
+                         f"({drake.max_step_size:g} s)")
+    for name, value in (("simulation.simulator.max_step_size", drake.max_step_size),
+                        ("simulation.switch_resolution_s", sim.switch_resolution_s)):
+        if value < LIMITS.min_step_s:
+            raise ValueError(f"scenario '{name}' must be at least {LIMITS.min_step_s:g} s; "
+                             f"got {value:g}")
+    if sim.log_period_s < LIMITS.min_period_s:
+        raise ValueError(f"scenario 'simulation.log_period_s' must be at least "
+                         f"{LIMITS.min_period_s:g} s; got {sim.log_period_s:g}")
+    if duration_s / sim.log_period_s > LIMITS.log_samples:
+        raise ValueError(f"scenario 'simulation.log_period_s' {sim.log_period_s:g} s would log "
+                         f"{duration_s / sim.log_period_s:,.0f} samples in {duration_s:g} s, "
+                         f"above the limit of {LIMITS.log_samples:,}")
+
+
 def _delegated(field_name: str, check, *args) -> None:
     """Runs a system's own check of a scenario block; its message gets the field's name."""
     try:
@@ -416,8 +492,10 @@ def _delegated(field_name: str, check, *args) -> None:
 def _check_fields(schema, raw, prefix: str) -> None:
     """Names the first unknown or mistyped field of ``raw`` against dataclass ``schema``."""
     if not isinstance(raw, dict):
-        raise ValueError(f"scenario field '{prefix.rstrip('.') or '<root>'}' must be a mapping; "
-                         f"got {raw!r}")
+        where = prefix.rstrip(".")
+        what = f"scenario field '{where}'" if where else "a scenario file"
+        raise ValueError(f"{what} must be a mapping of fields; got {type(raw).__name__} "
+                         f"{excerpt(raw)}")
     hints = typing.get_type_hints(schema)
     for key, value in raw.items():
         name = f"{prefix}{key}"
@@ -428,14 +506,14 @@ def _check_fields(schema, raw, prefix: str) -> None:
         if dataclasses.is_dataclass(kind):
             _check_fields(kind, value, prefix=f"{name}.")
         elif kind is float and not _is_number(value):
-            raise ValueError(f"scenario field '{name}' must be a number; got {value!r}")
+            raise ValueError(f"scenario field '{name}' must be a number; got {excerpt(value)}")
         elif kind is bool and not isinstance(value, bool):
-            raise ValueError(f"scenario field '{name}' must be true or false; got {value!r}")
+            raise ValueError(f"scenario field '{name}' must be true or false; got {excerpt(value)}")
         elif kind is str and not isinstance(value, str):
-            raise ValueError(f"scenario field '{name}' must be a string; got {value!r}")
+            raise ValueError(f"scenario field '{name}' must be a string; got {excerpt(value)}")
         elif typing.get_origin(kind) is list and (
                 not isinstance(value, list) or not all(_is_number(v) for v in value)):
-            raise ValueError(f"scenario field '{name}' must be a list of numbers; got {value!r}")
+            raise ValueError(f"scenario field '{name}' must be a list of numbers; got {excerpt(value)}")
 
 
 def _is_number(value) -> bool:

@@ -30,7 +30,7 @@ from satrise_drake.bench.variants import (
     measure_peer,
     reference_e1,
 )
-from satrise_drake.outputs.files import atomic_output_dir, write_json
+from satrise_drake.outputs.files import atomic_write_text
 
 # Beside --out: the benchmark of commit 4fbc3e2, before the loop's surroundings moved to C++.
 PREVIOUS = "results-4fbc3e2.json"
@@ -263,9 +263,11 @@ def main(argv=None) -> int:
     previous = (json.loads(previous_path.read_text())
                 if args.previous != "" and previous_path.is_file() else None)
     text = markdown(results, previous)
-    with atomic_output_dir(str(args.out), final_file="results.json") as staging:
-        Path(staging, "results.md").write_text(text)
-        write_json(os.path.join(staging, "results.json"), results)
+    # Two files in a folder that holds others (the references, the earlier results): each
+    # replaced at once, results.json last.
+    atomic_write_text(os.path.join(args.out, "results.md"), text)
+    atomic_write_text(os.path.join(args.out, "results.json"),
+                      json.dumps(results, indent=2, allow_nan=True) + "\n")
     print(text)
     return 0
 

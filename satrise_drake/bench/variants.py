@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from satrise_drake.assembly.scenario import Scenario, load_scenario
-from satrise_drake.outputs.files import write_npz
+from satrise_drake.outputs.files import atomic_file
 from satrise_drake.runs.simulate import simulate
 
 CONTINUOUS_REFERENCE = {"accuracy": 1e-6, "switch_resolution_s": 1e-5}
@@ -113,9 +113,9 @@ def reference_e1(scenario: Scenario, family: str, directory: Path, *, log=print)
     if not run.summary.all_finite:
         raise RuntimeError(f"the {family} reference run failed: {run.failure}")
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_npz(str(path), {"e1": run["e1"], "t": run.t, "fingerprint": fingerprint,
-                          "settings": json.dumps(settings),
-                          "wall_time_s": run.summary.wall_time_s})
+    with atomic_file(str(path)) as tmp, open(tmp, "wb") as f:
+        np.savez_compressed(f, e1=run["e1"], t=run.t, fingerprint=fingerprint,
+                            settings=json.dumps(settings), wall_time_s=run.summary.wall_time_s)
     return run["e1"]
 
 

@@ -71,9 +71,10 @@ def _parse(text: str):
 
 
 def sweep_markdown(rows: list[dict], config, limits, table: Path, wall_s: float,
-                   workers: int | None) -> str:
+                   workers: int | None, missing: int = 0, drawn: tuple = ()) -> str:
     """The sweep report: what varied, and per controller the spread of the steady-state error
-    and the worst-case torque."""
+    and the worst-case torque; ``missing``: runs that never finished (an interrupted sweep);
+    ``drawn``: the figures drawn."""
     controllers = list(dict.fromkeys(row["controller"] for row in rows))
     lines = [
         "# Sweep",
@@ -82,8 +83,13 @@ def sweep_markdown(rows: list[dict], config, limits, table: Path, wall_s: float,
          f"({len(rows) // max(len(controllers), 1)} cases x {len(controllers)} controllers), "
          f"seed {config.seed}; table `{table.name}`. {wall_s:.0f} s wall"
          + (f" on {workers} workers" if workers else "")
-         + f" ({60 * len(rows) / wall_s:.1f} runs per minute)."),
+         + f" ({60 * len(rows) / max(wall_s, 1e-9):.1f} runs per minute)."),
         "",
+    ]
+    if missing:
+        lines += [f"**Interrupted: {missing} runs of {len(rows) + missing} did not finish**; "
+                  "the table and these figures hold the ones that did.", ""]
+    lines += [
         "Varied: " + ("; ".join(_describe(p) for p in config.parameters) or "nothing") + ".",
         "",
         ("Steady-state RMS error summed over joints [deg] over the runs that finished (`ok`), "
@@ -115,8 +121,12 @@ def sweep_markdown(rows: list[dict], config, limits, table: Path, wall_s: float,
                   for r in failed[:20]]
         if len(failed) > 20:
             lines.append(f"- ... and {len(failed) - 20} more (see the table)")
-    lines += ["", "![error distribution](error_distribution.png)",
-              "![worst torque](worst_torque.png)", ""]
+    lines.append("")
+    for name, caption in (("error_distribution.png", "error distribution"),
+                          ("worst_torque.png", "worst torque")):
+        lines.append(f"![{caption}]({name})" if name in drawn
+                     else f"(No {caption} figure: no run finished with figures to draw.)")
+    lines.append("")
     return "\n".join(lines)
 
 
@@ -129,20 +139,35 @@ def _describe(parameter) -> str:
     return f"`{parameter.path}`"
 
 
-def sweep_figures(rows: list[dict], limits, folder: Path) -> None:
-    """``error_distribution.png`` (per controller, log scale) and ``worst_torque.png``."""
+def sweep_figures(rows: list[dict], limits, folder: Path) -> tuple[str, ...]:
+    """``error_distribution.png`` (per controller, log scale) and ``worst_torque.png``, each
+    drawn from the runs that have its figures (none drawn where none has); the names
+    drawn."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     controllers = list(dict.fromkeys(row["controller"] for row in rows))
-    fig, ax = plt.subplots(figsize=(7, 4))
+    drawn = []
     data = []
     for name in controllers:
         e = np.array([r["rms_error_sum_deg"] for r in rows
                       if r["controller"] == name and r["status"] == "ok"], dtype=float)
         data.append(e[np.isfinite(e) & (e > 0)])
+    if any(d.size for d in data):
+        _error_distribution(controllers, data, folder / "error_distribution.png", plt)
+        drawn.append("error_distribution.png")
+    torques = np.array([[r.get(f"max_abs_torque_nm[{j}]", np.nan) for j in range(len(limits))]
+                        for r in rows], dtype=float)
+    if torques.size and np.isfinite(torques).any():
+        _worst_torque(rows, controllers, limits, folder / "worst_torque.png", plt)
+        drawn.append("worst_torque.png")
+    return tuple(drawn)
+
+
+def _error_distribution(controllers, data, path: Path, plt) -> None:
+    fig, ax = plt.subplots(figsize=(7, 4))
     ax.boxplot([d if d.size else [np.nan] for d in data], showfliers=True)
     ax.set_xticks(range(1, len(controllers) + 1), [controller_label(c) for c in controllers])
     for i, d in enumerate(data, start=1):
@@ -152,9 +177,11 @@ def sweep_figures(rows: list[dict], limits, folder: Path) -> None:
     ax.set_title("Distribution over the sweep")
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    fig.savefig(folder / "error_distribution.png", dpi=120)
+    fig.savefig(path, dpi=120)
     plt.close(fig)
 
+
+def _worst_torque(rows, controllers, limits, path: Path, plt) -> None:
     n = len(limits)
     fig, axes = plt.subplots(1, n, figsize=(3.5 * n, 3.5), squeeze=False)
     for j in range(n):
@@ -168,14 +195,15 @@ def sweep_figures(rows: list[dict], limits, folder: Path) -> None:
         ax.set_title(f"joint {j + 1}: worst |torque| [N m]")
         ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(folder / "worst_torque.png", dpi=120)
+    fig.savefig(path, dpi=120)
     plt.close(fig)
 
 
 def region_figure(rows: list[dict], path: Path, *, title: str, threshold_deg: float,
-                  steady_state_from_s: float, marked_offset_deg) -> None:
-    """The region map: one cell per initial offset, green converged, red not, grey failed;
-    the scenario's own initial offset (the paper's initial condition) marked."""
+                  steady_state_from_s: float, marked_offset_deg, offsets) -> None:
+    """The region map on the grid ``offsets`` [deg]: one cell per initial offset, green
+    converged, red not, grey failed, white not run (an interrupted map); the scenario's own
+    initial offset (the paper's initial condition) marked."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -183,18 +211,17 @@ def region_figure(rows: list[dict], path: Path, *, title: str, threshold_deg: fl
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
-    offsets = sorted({r["offset_deg[0]"] for r in rows})
+    offsets = list(offsets)
     k = len(offsets)
-    grid = np.full((k, k), 2.0)  # rows: joint 2 offset, columns: joint 1 offset
+    grid = np.full((k, k), 3.0)  # rows: joint 2 offset, columns: joint 1 offset
     for r in rows:
-        if r["status"] == "ok":
-            grid[r["j"], r["i"]] = 0.0 if r["converged"] else 1.0
+        grid[r["j"], r["i"]] = (0.0 if r["converged"] else 1.0) if r["status"] == "ok" else 2.0
     step = offsets[1] - offsets[0]
     extent = (offsets[0] - step / 2, offsets[-1] + step / 2, offsets[0] - step / 2,
               offsets[-1] + step / 2)
     fig, ax = plt.subplots(figsize=(5.2, 5))
-    ax.imshow(grid, origin="lower", extent=extent, vmin=0, vmax=2,
-              cmap=ListedColormap(["#4caf50", "#e53935", "#9e9e9e"]))
+    ax.imshow(grid, origin="lower", extent=extent, vmin=0, vmax=3,
+              cmap=ListedColormap(["#4caf50", "#e53935", "#9e9e9e", "#ffffff"]))
     ax.plot(*marked_offset_deg, marker="*", color="k", ms=14, mfc="gold", ls="none")
     ax.set_xlabel("q1(0) - q_d1(0) [deg]")
     ax.set_ylabel("q2(0) - q_d2(0) [deg]")
@@ -216,86 +243,100 @@ def region_figure(rows: list[dict], path: Path, *, title: str, threshold_deg: fl
 
 
 def region_markdown(rows: list[dict], controller: str, scenario_name: str, threshold_deg: float,
-                    steady_state_from_s: float, table: Path, marked_offset_deg) -> str:
-    offsets = sorted({r["offset_deg[0]"] for r in rows})
-    by_cell = {(r["offset_deg[0]"], r["offset_deg[1]"]): r for r in rows}
+                    steady_state_from_s: float, table: Path, marked_offset_deg, offsets) -> str:
+    offsets = [float(o) for o in offsets]
+    by_cell = {(r["i"], r["j"]): r for r in rows}
     lines = [f"# Region of attraction: {controller_label(controller)}, scenario `{scenario_name}`", "",
-             (f"{len(rows)} runs on a {len(offsets)} x {len(offsets)} grid of initial offsets; "
+             (f"{len(rows)} runs on a {len(offsets)} x {len(offsets)} grid of initial offsets"
+              + (f" ({len(offsets) ** 2 - len(rows)} not run: interrupted)"
+                 if len(rows) < len(offsets) ** 2 else "") + "; "
               f"converged: {sum(r['converged'] for r in rows)} (every joint's RMS error over "
               f"t >= {steady_state_from_s:g} s below {threshold_deg:g} deg: converged by then); "
               f"table `{table.name}`. Rows: joint 2's "
-              "offset, columns: joint 1's; `+` converged, `-` not, `x` failed; the scenario's "
+              "offset, columns: joint 1's; `+` converged, `-` not, `x` failed, `?` not run; the "
+              "scenario's "
               f"initial offset is ({', '.join(f'{o:g}' for o in marked_offset_deg)})."), "",
              "| q2 \\ q1 [deg] | " + " | ".join(f"{o:g}" for o in offsets) + " |",
              "|---" * (len(offsets) + 1) + "|"]
-    for o2 in reversed(offsets):
+    for j in reversed(range(len(offsets))):
         cells = []
-        for o1 in offsets:
-            r = by_cell[(o1, o2)]
-            cells.append("x" if r["status"] != "ok" else "+" if r["converged"] else "-")
-        lines.append(f"| {o2:g} | " + " | ".join(cells) + " |")
+        for i in range(len(offsets)):
+            r = by_cell.get((i, j))
+            cells.append("?" if r is None else "x" if r["status"] != "ok"
+                         else "+" if r["converged"] else "-")
+        lines.append(f"| {offsets[j]:g} | " + " | ".join(cells) + " |")
     lines += ["", "![region](region.png)", ""]
     return "\n".join(lines)
 
 
-def write_sweep(rows, config, limits, out_dir: str, wall_s: float, workers) -> Path:
-    """``runs.parquet`` (or ``.csv``), ``sweep.md`` (last) and the figures, atomically."""
+def write_sweep(rows, config, limits, out_dir: str, wall_s: float, workers,
+                missing: int = 0) -> Path:
+    """``runs.parquet`` (or ``.csv``), ``sweep.md`` and the figures that can be drawn, as one
+    folder; ``missing``: runs of an interrupted sweep that never finished."""
     with atomic_output_dir(out_dir, final_file="sweep.md") as staging:
         folder = Path(staging)
         table = write_table(rows, folder, "runs")
-        sweep_figures(rows, limits, folder)
+        drawn = sweep_figures(rows, limits, folder)
         (folder / "sweep.md").write_text(sweep_markdown(rows, config, limits, table, wall_s,
-                                                        workers))
+                                                        workers, missing, drawn))
     return Path(out_dir) / table.name
 
 
 def write_tune(result, out_dir: str) -> Path:
-    """``gains.yaml`` (last), ``history.parquet`` (or ``.csv``), ``tune.md``, ``history.png``
-    of a ``studies.tune.TuneResult``."""
+    """``history.parquet`` (or ``.csv``), ``tune.md``, ``history.png`` and, if some trial was
+    feasible, ``gains.yaml``, of a ``studies.tune.TuneResult``, as one folder; the path of
+    ``gains.yaml``, or of ``tune.md`` without one."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from pydrake.common.yaml import yaml_dump
 
-    with atomic_output_dir(out_dir, final_file="gains.yaml") as staging:
+    with atomic_output_dir(out_dir, final_file="tune.md") as staging:
         folder = Path(staging)
         table = write_table(result.trials, folder, "history")
-        values = np.array([t["value"] for t in result.trials])
+        values = np.array([t["value"] for t in result.trials], dtype=float)
         feasible = np.array([t["feasible"] for t in result.trials], dtype=bool)
-        fig, ax = plt.subplots(figsize=(6, 3.5))
-        trials = np.arange(len(values))
-        ax.plot(trials[feasible], values[feasible], ".", label="trial")
-        best = np.minimum.accumulate(np.where(feasible, values, np.inf))
-        ax.plot(trials, best, "-", label="best so far")
-        ax.set_yscale("log")
-        ax.set_xlabel("trial")
-        ax.set_ylabel("summed steady-state RMS error [deg]")
-        ax.legend()
-        ax.grid(True, alpha=0.3)
-        fig.tight_layout()
-        fig.savefig(folder / "history.png", dpi=120)
-        plt.close(fig)
-        gains = result.gains_document()
-        block = "\n".join(f"  {k}: [{', '.join(f'{v:.6g}' for v in vs)}]"
-                          for k, vs in gains[result.field].items())
-        (folder / "tune.md").write_text("\n".join([
-            f"# Tuning {controller_label(result.controller)}", "",
-            (f"{len(result.trials)} trials ({int(feasible.sum())} feasible); best summed "
-             f"steady-state RMS error {result.best_value:.5f} deg; loop speed at most "
-             f"{', '.join(f'{w:.2f}' for w in result.space.w_max)} rad/s; history "
-             f"`{table.name}`."),
-            "", "```yaml", f"{result.field}:", block, "```", "",
-            "![history](history.png)", ""]))
-        (folder / "gains.yaml").write_text(
-            f"# satrise-drake tune: best of {len(result.trials)} trials: summed steady-state RMS error "
-            f"{result.best_value:.5f} deg\n" + yaml_dump(gains))
-    return Path(out_dir) / "gains.yaml"
-
+        lines = [f"# Tuning {controller_label(result.controller)}", "",
+                 (f"{len(result.trials)} trials ({int(feasible.sum())} feasible); loop speed at "
+                  f"most {', '.join(f'{w:.2f}' for w in result.space.w_max)} rad/s; history "
+                  f"`{table.name}`."), ""]
+        if result.missing:
+            lines += [f"**Interrupted ({result.interrupted}): {result.missing} trials did not "
+                      "run.**", ""]
+        if feasible.any():
+            fig, ax = plt.subplots(figsize=(6, 3.5))
+            trials = np.arange(len(values))
+            ax.plot(trials[feasible], values[feasible], ".", label="trial")
+            best = np.minimum.accumulate(np.where(feasible, values, np.inf))
+            ax.plot(trials, best, "-", label="best so far")
+            ax.set_yscale("log")
+            ax.set_xlabel("trial")
+            ax.set_ylabel("summed steady-state RMS error [deg]")
+            ax.legend()
+            ax.grid(True, alpha=0.3)
+            fig.tight_layout()
+            fig.savefig(folder / "history.png", dpi=120)
+            plt.close(fig)
+            gains = result.gains_document()
+            block = "\n".join(f"  {k}: [{', '.join(f'{v:.6g}' for v in vs)}]"
+                              for k, vs in gains[result.field].items())
+            lines += [f"Best summed steady-state RMS error {result.best_value:.5f} deg, "
+                      "`gains.yaml`:", "", "```yaml", f"{result.field}:", block, "```", "",
+                      "![history](history.png)", ""]
+            (folder / "gains.yaml").write_text(
+                f"# satrise-drake tune: best of {len(result.trials)} trials: summed "
+                f"steady-state RMS error {result.best_value:.5f} deg\n" + yaml_dump(gains))
+        else:
+            lines += ["No trial was feasible (every run failed, went non-finite or left the "
+                      "limits; the table says why): no `gains.yaml`.", ""]
+        (folder / "tune.md").write_text("\n".join(lines))
+    final = "gains.yaml" if feasible.any() else "tune.md"
+    return Path(out_dir) / final
 
 
 def write_region(rows, controller, scenario_name, threshold_deg, steady_state_from_s,
-                 out_dir: str, marked_offset_deg) -> Path:
+                 out_dir: str, marked_offset_deg, offsets) -> Path:
     """``region.parquet`` (or ``.csv``), ``region.png``, ``region.md`` (last); the map marks
     ``marked_offset_deg`` (the scenario's own initial offset)."""
     with atomic_output_dir(out_dir, final_file="region.md") as staging:
@@ -303,8 +344,8 @@ def write_region(rows, controller, scenario_name, threshold_deg, steady_state_fr
         table = write_table(rows, folder, "region")
         region_figure(rows, folder / "region.png", title=controller_label(controller),
                       threshold_deg=threshold_deg, steady_state_from_s=steady_state_from_s,
-                      marked_offset_deg=marked_offset_deg)
+                      marked_offset_deg=marked_offset_deg, offsets=offsets)
         (folder / "region.md").write_text(region_markdown(rows, controller, scenario_name,
                                                           threshold_deg, steady_state_from_s,
-                                                          table, marked_offset_deg))
+                                                          table, marked_offset_deg, offsets))
     return Path(out_dir) / "region.md"

@@ -1,6 +1,7 @@
 """Robustness matrix: every controller on a list of perturbed scenarios."""
 
 import dataclasses
+import math
 import os
 from dataclasses import dataclass
 
@@ -11,8 +12,10 @@ from satrise_drake.assembly.controllers import controller_names, controller_spec
 from satrise_drake.assembly.scenario import (
     Scenario,
     apply_overrides,
+    excerpt,
     load_scenario,
     read_yaml_file,
+    validate_scenario,
 )
 from satrise_drake.runs.metrics import within_limits
 from satrise_drake.runs.run import Run
@@ -30,8 +33,9 @@ class Case:
 
 
 def load_cases(path: str | None = None) -> list[Case]:
-    """Reads a case list: ``base`` (a scenario), optional ``duration_s``, and ``cases``, each a
-    ``name`` and ``overrides`` (fields of a scenario file).
+    """Reads a case list: ``base`` (a scenario), optional ``duration_s`` and
+    ``steady_state_from_s`` (the steady state must start within the runs), and ``cases``,
+    each a ``name`` and ``overrides`` (fields of a scenario file).
 
     Raises:
         ValueError: one line naming the case and the bad field.
@@ -40,13 +44,31 @@ def load_cases(path: str | None = None) -> list[Case]:
     raw = read_yaml_file(path, "robustness case")
     if not isinstance(raw, dict) or not isinstance(raw.get("cases"), list) or not raw["cases"]:
         raise ValueError(f"robustness case file {path!r} needs a non-empty 'cases' list")
-    unknown = set(raw) - {"base", "duration_s", "cases"}
+    known = ("base", "duration_s", "steady_state_from_s", "cases")
+    unknown = set(raw) - set(known)
     if unknown:
         raise ValueError(f"robustness case file: unknown field {min(unknown)!r} "
-                         "(known: base, duration_s, cases)")
-    base = load_scenario(raw.get("base", "paper-experiment"))
-    if "duration_s" in raw:
-        base.duration_s = raw["duration_s"]
+                         f"(known: {', '.join(known)})")
+    base_name = raw.get("base", "paper-experiment")
+    if not isinstance(base_name, str) or not base_name:
+        raise ValueError(f"robustness case file: 'base' must be a scenario name or file; got "
+                         f"{excerpt(base_name)}")
+    base = load_scenario(base_name)
+    window = {}
+    for key in ("duration_s", "steady_state_from_s"):
+        if key in raw:
+            value = raw[key]
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not math.isfinite(value) or value < 0 or (key == "duration_s" and value == 0):
+                raise ValueError(f"robustness case file: '{key}' must be a "
+                                 f"{'positive' if key == 'duration_s' else 'non-negative'} "
+                                 f"number; got {excerpt(value)}")
+            window[key] = float(value)
+    try:
+        base = validate_scenario(base.with_run_window(window.get("duration_s"),
+                                                      window.get("steady_state_from_s")))
+    except ValueError as error:
+        raise ValueError(f"robustness case file: {error}") from None
     cases, names = [], set()
     for index, entry in enumerate(raw["cases"]):
         if not isinstance(entry, dict) or not isinstance(entry.get("name"), str):

@@ -53,24 +53,48 @@ def _runner(scenario: Scenario, controller: str):
     return runner
 
 
+class StudyInterrupted(Exception):
+    """A study stopped before all its runs finished (an interrupt, a lost cluster): ``rows``
+    are the runs that finished, ``total`` how many there were to run."""
+
+    def __init__(self, rows: list[dict], total: int, reason: str):
+        super().__init__(reason)
+        self.rows, self.total, self.reason = rows, total, reason
+
+    @property
+    def missing(self) -> int:
+        return self.total - len(self.rows)
+
+
+def failed_row(task: Task, message: str, wall_time_s: float = 0.0) -> dict:
+    """The row of a run that did not happen: the task's fields, status ``failed``, the
+    one-line ``message`` and NaN figures."""
+    row = dict(task.row)
+    row["controller"] = task.controller
+    row.update(status="failed", message=message[:300], wall_time_s=wall_time_s)
+    row.update(_figures(None, task.scenario))
+    return row
+
+
+def _one_line(error: BaseException) -> str:
+    lines = str(error).strip().splitlines()
+    return f"{type(error).__name__}: {lines[0]}" if lines else type(error).__name__
+
+
 def run_task(task: Task) -> dict:
     """Simulates ``task`` in this process and returns its row: the task's fields, then
     ``status`` (``ok``, ``non-finite`` or ``failed``), ``message`` and the summary figures
     (NaN where a run could not form them)."""
-    row = dict(task.row)
-    row["controller"] = task.controller
-    start = time.perf_counter()
     if task.error:
-        row.update(status="failed", message=task.error, wall_time_s=0.0)
-        row.update(_figures(None, task.scenario))
-        return row
+        return failed_row(task, task.error)
+    start = time.perf_counter()
     try:
         run = _runner(task.scenario, task.controller).run(task.scenario)
     except Exception as error:  # noqa: BLE001 (recorded in the table; the sweep goes on)
         lines = str(error).strip().splitlines() or [type(error).__name__]
-        row.update(status="failed", message=lines[0][:300], wall_time_s=time.perf_counter() - start)
-        row.update(_figures(None, task.scenario))
-        return row
+        return failed_row(task, lines[0], time.perf_counter() - start)
+    row = dict(task.row)
+    row["controller"] = task.controller
     s = run.summary
     row.update(status="ok" if s.all_finite else "non-finite", message=run.failure or "",
                wall_time_s=s.wall_time_s)
@@ -128,16 +152,37 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
 def run_tasks(client, tasks: list[Task],
               progress: Callable[[int, int], None] | None = None) -> list[dict]:
     """Runs ``tasks`` on ``client``; their rows in task order. ``progress(done, total)`` is
-    called as each finishes."""
+    called as each finishes.
+
+    A task whose worker died (Dask retries it on another worker, and gives up with
+    ``KilledWorker`` after ``distributed.scheduler.allowed-failures`` deaths, 3 by default)
+    or that could not run at all becomes a ``failed`` row with the reason; the others go on.
+
+    Raises:
+        StudyInterrupted: the study stopped (an interrupt, the cluster lost) before every
+            task finished; it holds the rows that did, in task order.
+    """
     from dask.distributed import as_completed
 
-    futures = client.map(run_task, tasks, pure=False)
-    index = {future.key: i for i, future in enumerate(futures)}
     rows: list[dict | None] = [None] * len(tasks)
-    if progress:
-        progress(0, len(tasks))
-    for done, future in enumerate(as_completed(futures), start=1):
-        rows[index[future.key]] = future.result()
+    futures = []
+    try:
+        futures = client.map(run_task, tasks, pure=False)
+        index = {future.key: i for i, future in enumerate(futures)}
         if progress:
-            progress(done, len(tasks))
+            progress(0, len(tasks))
+        for done, future in enumerate(as_completed(futures), start=1):
+            i = index[future.key]
+            try:
+                rows[i] = future.result()
+            except Exception as error:  # noqa: BLE001 (a dead worker: a failed row)
+                rows[i] = failed_row(tasks[i], f"the run's worker failed: {_one_line(error)}")
+            if progress:
+                progress(done, len(tasks))
+    except BaseException as error:  # noqa: BLE001 (an interrupt: keep what finished)
+        with contextlib.suppress(Exception):
+            client.cancel(futures)
+        reason = "interrupted" if isinstance(error, KeyboardInterrupt) else _one_line(error)
+        raise StudyInterrupted([row for row in rows if row is not None], len(tasks),
+                               reason) from error
     return rows

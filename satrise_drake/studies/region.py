@@ -11,7 +11,8 @@ import copy
 import numpy as np
 
 from satrise_drake.assembly.scenario import Scenario, validate_scenario
-from satrise_drake.studies.cluster import Task, run_tasks
+from satrise_drake.assembly.limits import check_runs
+from satrise_drake.studies.cluster import StudyInterrupted, Task, run_tasks
 from satrise_drake.systems.trajectory import DesiredTrajectory
 
 
@@ -70,6 +71,11 @@ def region(scenario: Scenario, controller: str, client, *, span_turns: float = 2
     """The classified grid of ``controller`` on ``scenario`` (rows in grid order)."""
     if not threshold_deg > 0:
         raise ValueError(f"the convergence threshold must be positive; got {threshold_deg} deg")
+    check_runs(points * points, "the region map")
     tasks = region_tasks(scenario, controller, offsets_grid(span_turns, points), duration_s,
                          steady_state_from_s, switch_resolution_s)
-    return classify(run_tasks(client, tasks, progress), threshold_deg)
+    try:
+        return classify(run_tasks(client, tasks, progress), threshold_deg)
+    except StudyInterrupted as stop:  # classify what finished
+        stop.rows = classify(stop.rows, threshold_deg)
+        raise

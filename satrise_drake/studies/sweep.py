@@ -2,11 +2,13 @@
 
 
 import copy
+import math
 from dataclasses import dataclass, field
 
 from pydrake.common.yaml import yaml_load_typed
 
 from satrise_drake.assembly.controllers import controller_names
+from satrise_drake.assembly.limits import check_runs
 from satrise_drake.assembly.scenario import Scenario, load_scenario, read_yaml_file
 from satrise_drake.studies.cluster import Task, run_tasks
 from satrise_drake.studies.parameters import Parameter, cases, scenario_for
@@ -70,6 +72,8 @@ def check_sweep_config(config: SweepConfig) -> Scenario:
         raise ValueError("sweep 'controllers' is empty")
     if config.samples < 1:
         raise ValueError(f"sweep 'samples' must be >= 1; got {config.samples}")
+    grid = math.prod(len(p.values) for p in config.parameters if p.values)
+    check_runs(grid * config.samples * len(config.controllers), "the sweep")
     if config.duration_s < 0:
         raise ValueError(f"sweep 'duration_s' must be > 0 (or 0 for the base's); got {config.duration_s}")
     base = base.with_run_window(config.duration_s or None,

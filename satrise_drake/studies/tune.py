@@ -23,8 +23,9 @@ import numpy as np
 
 from satrise_drake.assembly.controllers import gain_space
 from satrise_drake.assembly.gain_space import GainSpace
+from satrise_drake.assembly.limits import check_runs
 from satrise_drake.assembly.scenario import Scenario
-from satrise_drake.studies.cluster import Task, run_tasks
+from satrise_drake.studies.cluster import StudyInterrupted, Task, run_tasks
 
 PENALTY = 1e6
 SAMPLERS = ("compass", "cmaes", "tpe")
@@ -33,9 +34,18 @@ SAMPLERS = ("compass", "cmaes", "tpe")
 @dataclass
 class TuneResult:
     space: GainSpace
+    # The gains of the best trial (None if no trial ran).
     best_gains: object
     best_value: float
     trials: list[dict] = field(default_factory=list)
+    # Trials that never ran (an interrupted search), and why it stopped.
+    missing: int = 0
+    interrupted: str = ""
+
+    @property
+    def feasible(self) -> bool:
+        """Whether some trial was feasible (then ``best_gains`` are worth keeping)."""
+        return any(t["feasible"] for t in self.trials)
 
     @property
     def controller(self) -> str:
@@ -226,17 +236,24 @@ def tune(controller: str, scenarios: list[Scenario], client, *, trials: int = 60
     _check_installed(sampler)
     if trials < 1:
         raise ValueError(f"trials must be >= 1; got {trials}")
+    check_runs(trials * max(len(scenarios), 1), "the search")
     if not scenarios:
         raise ValueError("tune needs at least one scenario")
     space = gain_space(scenarios[0], controller, speed)  # its bounds: the scenario's length
     scenarios = [s.with_run_window(duration_s, steady_state_from_s) for s in scenarios]
     evaluated = _Trials(controller, scenarios, space, client, progress, trials)
-    if sampler == "compass":
-        _run_compass(evaluated, space, trials, batch)
-    else:
-        _run_optuna(evaluated, space, sampler, trials, batch, seed)
+    missing, interrupted = 0, ""
+    try:
+        if sampler == "compass":
+            _run_compass(evaluated, space, trials, batch)
+        else:
+            _run_optuna(evaluated, space, sampler, trials, batch, seed)
+    except StudyInterrupted as stop:  # keep the trials that finished
+        missing, interrupted = trials - len(evaluated.history), stop.reason
     history = evaluated.history
+    if not history:
+        return TuneResult(space, None, PENALTY, [], missing, interrupted)
     best = min(history, key=lambda r: r["value"])
     x_best = np.array([best[name] for name in space.names])
-    return TuneResult(space, space.gains(x_best), best["value"], history)
+    return TuneResult(space, space.gains(x_best), best["value"], history, missing, interrupted)
 

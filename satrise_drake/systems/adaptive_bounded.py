@@ -168,6 +168,8 @@ class AdaptiveBoundedTorqueController(TrackingLaw):
 
     def __init__(self, gains: AdaptiveGains, torque_limits, desired_velocity_bound,
                  desired_acceleration_bound, *, period: float = 0.0):
+        if not isinstance(gains, AdaptiveGains):
+            raise TypeError(f"gains must be AdaptiveGains; got {type(gains).__name__}")
         g = gains.arrays()
         self._gains = gains
         self._kp, self._kv = g["kp"], g["kv"]

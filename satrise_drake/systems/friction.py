@@ -51,7 +51,11 @@ class FrictionParams:
                 non-finite, or when g2 < g3.
         """
         n = self.num_joints if num_joints is None else num_joints
-        out = per_joint_arrays("friction", self, FRICTION_FIELDS, n, sign="nonnegative")
+        if n < 1:
+            raise ValueError("friction 'coulomb_nm' must have at least one entry (one per joint)")
+        # coulomb_nm sets the number of joints, so it is checked first.
+        order = ("coulomb_nm",) + tuple(f for f in FRICTION_FIELDS if f != "coulomb_nm")
+        out = per_joint_arrays("friction", self, order, n, sign="nonnegative")
         if np.any(out["stribeck_fast_s_per_rad"] < out["stribeck_slow_s_per_rad"]):
             raise ValueError("friction 'stribeck_fast_s_per_rad' must be >= "
                              "'stribeck_slow_s_per_rad' (g2 >= g3)")
@@ -109,6 +113,8 @@ class JointFriction(Diagram):
 
     def __init__(self, params: FrictionParams):
         Diagram.__init__(self)
+        if not isinstance(params, FrictionParams):
+            raise TypeError(f"params must be FrictionParams; got {type(params).__name__}")
         self._params = params
         n = params.num_joints
         self._n = n

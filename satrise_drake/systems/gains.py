@@ -14,6 +14,8 @@ import numpy as np
 from satrise_drake.systems.per_joint import per_joint_arrays
 
 GAIN_NAMES = ("alpha1", "alpha2", "alpha3", "gamma1", "gamma2", "beta")
+# gamma1 sets the number of joints, so it is checked first.
+_CHECK_ORDER = ("gamma1",) + tuple(name for name in GAIN_NAMES if name != "gamma1")
 
 
 @dataclass
@@ -52,12 +54,13 @@ class SaturatedRiseGains:
         n = self.num_joints if num_joints is None else num_joints
         if n < 1:
             raise ValueError("gain 'gamma1' must have at least one entry (one per joint)")
-        per_joint_arrays("gain", self, GAIN_NAMES, n, sign="positive")
+        per_joint_arrays("gain", self, _CHECK_ORDER, n, sign="positive")
         return self
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The validated gains as float arrays, keyed by name."""
-        return per_joint_arrays("gain", self, GAIN_NAMES, self.num_joints, sign="positive")
+        self.validate()
+        return per_joint_arrays("gain", self, _CHECK_ORDER, self.num_joints, sign="positive")
 
     def replace(self, **changes) -> "SaturatedRiseGains":
         return dataclasses.replace(self, **changes)

@@ -1,5 +1,7 @@
 """Validation of per-joint parameter lists, shared by every parameter dataclass."""
 
+import numbers
+
 import numpy as np
 
 
@@ -17,13 +19,22 @@ def per_joint_arrays(kind: str, params, names, n: int, *, sign: str = "any") -> 
         ValueError: one line naming the first field that is not a list of n finite numbers
             of the required sign.
     """
+    lengths = {name: np.size(getattr(params, name)) for name in names}
+    if len(set(lengths.values())) > 1:
+        # Name the field that disagrees with the others, not the first one checked.
+        common = max(set(lengths.values()), key=list(lengths.values()).count)
+        odd = [name for name in names if lengths[name] != common]
+        if len(odd) < len(names) - len(odd) and n == common:
+            pass  # the odd ones fail below, each named
+        elif len(odd) < len(names) - len(odd):
+            raise ValueError(f"{kind} '{odd[0]}' has {lengths[odd[0]]} entries, the other "
+                             f"{kind}s {common}; give one per joint")
     out = {}
     for name in names:
         value = getattr(params, name)
-        try:
-            array = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
-            raise ValueError(f"{kind} '{name}' must be a list of numbers; got {value!r}") from None
+        if not _numbers(value):
+            raise ValueError(f"{kind} '{name}' must be a list of numbers; got {value!r}")
+        array = np.asarray(value, dtype=float)
         if array.ndim != 1 or array.size != n:
             raise ValueError(f"{kind} '{name}' must have {n} entries (one per joint); got {value!r}")
         if not np.all(np.isfinite(array)):
@@ -36,16 +47,31 @@ def per_joint_arrays(kind: str, params, names, n: int, *, sign: str = "any") -> 
     return out
 
 
+def _numbers(value) -> bool:
+    """A list of real numbers (no booleans, no strings)."""
+    try:
+        items = list(np.asarray(value, dtype=object).reshape(-1))
+    except (TypeError, ValueError):
+        return False
+    return np.ndim(value) == 1 and all(isinstance(v, numbers.Real) and not isinstance(v, bool)
+                                       for v in items)
+
+
+def check_num_joints(num_joints, what: str = "num_joints") -> int:
+    """``num_joints`` if it is a whole number >= 1."""
+    if isinstance(num_joints, bool) or not isinstance(num_joints, numbers.Integral) \
+            or num_joints < 1:
+        raise ValueError(f"{what} must be a whole number >= 1; got {num_joints!r}")
+    return int(num_joints)
+
+
 def positive_limits(name: str, value, n: int) -> np.ndarray:
     """``value`` as ``n`` finite positive numbers (torque limits and the like).
 
     Raises:
         ValueError: ``"{name} must hold {n} positive numbers; got ..."``.
     """
-    try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        array = None
+    array = np.asarray(value, dtype=float) if _numbers(value) else None
     if array is None or array.shape != (n,) or not np.all(np.isfinite(array)) \
             or np.any(array <= 0):
         raise ValueError(f"{name} must hold {n} positive numbers; got {value!r}")

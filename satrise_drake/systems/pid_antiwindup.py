@@ -74,6 +74,8 @@ class PidAntiWindupController(TrackingLaw):
     """
 
     def __init__(self, gains: PidGains, torque_limits, *, period: float = 0.0):
+        if not isinstance(gains, PidGains):
+            raise TypeError(f"gains must be PidGains; got {type(gains).__name__}")
         g = gains.arrays()
         n = gains.num_joints
         limits = positive_limits("torque_limits", torque_limits, n)

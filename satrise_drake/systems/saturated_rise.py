@@ -126,6 +126,8 @@ class SaturatedRiseController(TrackingLaw):
         initial_v=None,
         period: float = 0.0,
     ):
+        if not isinstance(gains, SaturatedRiseGains):
+            raise TypeError(f"gains must be SaturatedRiseGains; got {type(gains).__name__}")
         g = gains.arrays()
         n = gains.num_joints
         self._n = n

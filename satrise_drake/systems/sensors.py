@@ -23,6 +23,7 @@ from pydrake.systems.framework import (
 from pydrake.systems.primitives import Adder, Demultiplexer, LinearSystem, MatrixGain, Multiplexer
 
 from satrise_drake.systems.expressions import expression_system
+from satrise_drake.systems.per_joint import check_num_joints
 
 
 class _StateSignal:
@@ -55,9 +56,11 @@ class EncoderQuantizer(_StateSignal, Diagram):
 
     def __init__(self, num_joints: int, counts_per_revolution):
         Diagram.__init__(self)
+        num_joints = check_num_joints(num_joints)
         counts = np.broadcast_to(np.asarray(counts_per_revolution, dtype=float), (num_joints,))
-        if not np.all(np.isfinite(counts)) or np.any(counts < 1):
-            raise ValueError(f"encoder counts_per_revolution must be >= 1; got {counts_per_revolution!r}")
+        if not np.all(np.isfinite(counts)) or np.any(counts < 1) or np.any(counts != np.round(counts)):
+            raise ValueError("encoder counts_per_revolution must be whole numbers >= 1; got "
+                             f"{counts_per_revolution!r}")
         n = num_joints
         self._step = 2 * np.pi / counts
         x = MakeVectorVariable(2 * n, "x")
@@ -104,6 +107,7 @@ class PositionNoise(_StateSignal, Diagram):
 
     def __init__(self, num_joints: int, std_rad, period: float, seed: int = 0):
         Diagram.__init__(self)
+        num_joints = check_num_joints(num_joints)
         std = np.broadcast_to(np.asarray(std_rad, dtype=float), (num_joints,))
         if not np.all(np.isfinite(std)) or np.any(std < 0):
             raise ValueError(f"position noise std must be finite and >= 0; got {std_rad!r}")
@@ -210,7 +214,7 @@ class BackwardDifferenceVelocity(_StateSignal, Diagram):
         Diagram.__init__(self)
         if not (period > 0 and np.isfinite(period)):
             raise ValueError(f"velocity estimator period must be positive; got {period}")
-        n = num_joints
+        n = check_num_joints(num_joints)
         self._filtered = bool(cutoff_hz)
         builder = DiagramBuilder()
         split = builder.AddSystem(Demultiplexer([n, n]))
@@ -281,6 +285,7 @@ class PositionFreeze(_StateSignal, LeafSystem):
 
     def __init__(self, num_joints: int, start_s: float, duration_s: float, period: float):
         LeafSystem.__init__(self)
+        num_joints = check_num_joints(num_joints)
         if not (np.isfinite(start_s) and start_s >= 0 and duration_s > 0 and period > 0):
             raise ValueError("sensor fault needs start_s >= 0, duration_s > 0 and period > 0")
         self._n = num_joints

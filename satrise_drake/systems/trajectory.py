@@ -82,6 +82,8 @@ class DesiredTrajectory(Diagram):
 
     def __init__(self, params: TrajectoryParams | None = None):
         Diagram.__init__(self)
+        if params is not None and not isinstance(params, TrajectoryParams):
+            raise TypeError(f"params must be TrajectoryParams; got {type(params).__name__}")
         self._params = params or TrajectoryParams()
         a = self._params.arrays()
         self._offset = np.radians(a["offset_deg"])
