@@ -12,7 +12,7 @@ import threading
 
 from satrise_drake.assembly.controllers import controller_names, tunable_controllers
 from satrise_drake.assembly.gain_space import SPEEDS
-from satrise_drake.assembly.limits import LIMITS, Limits
+from satrise_drake.assembly.limits import LIMITS, Limits, check_runs
 from satrise_drake.assembly.scenario import DEFAULT_SCENARIO, load_scenario, shipped_scenarios
 from satrise_drake.outputs.files import check_output_file, check_output_path, output_lock
 from satrise_drake.studies.tune import SAMPLERS
@@ -281,6 +281,7 @@ def _tune(args) -> int:
     from satrise_drake.studies.tune import tune
 
     out = check_output_path(args.out)
+    check_runs(args.trials * len(args.scenario), "the search")
     scenarios = [load_scenario(name) for name in args.scenario]
     with output_lock(out):
         with dask_client(args.scheduler, args.workers) as client:
@@ -309,6 +310,7 @@ def _region(args) -> int:
     from satrise_drake.studies.region import initial_offset_deg, offsets_grid, region
 
     out = check_output_path(args.out)
+    check_runs(args.points ** 2, "the region map")
     scenario = load_scenario(args.scenario)
     offsets = offsets_grid(args.span_turns, args.points)
     missing, reason = 0, ""

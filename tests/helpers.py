@@ -1,5 +1,10 @@
 """Shared test helpers (tests/ is on sys.path under pytest)."""
 
+import importlib
+import os
+
+import pytest
+
 from satrise_drake.cli import main
 
 # The keys summary.json must have, exactly (README, "What the experiment gives").
@@ -44,3 +49,11 @@ def chain_urdf(n, length=0.3, mass=1.0):
         parent = f"l{i}"
     parts.append("</robot>")
     return "".join(parts)
+
+
+def require(module: str):
+    """The test extra ``module``: skipped where it is not installed, but a failure in CI
+    (``$CI`` set, as ``.ci/run`` does), where a missing extra is a broken install."""
+    if os.environ.get("CI"):
+        return importlib.import_module(module)
+    return pytest.importorskip(module)

@@ -54,7 +54,7 @@ def test_malformed_urdf(tmp_path, capsys):
     (["simulate", "--controller", "mpc", "--out", "X"], "invalid choice: 'mpc'"),
     (["simulate", "--fps", "0", "--html", "a.html", "--out", "X"], "must be positive"),
     (["robustness", "--cases", "none.yaml", "--out", "X"], "robustness case file not found"),
-    (["screenshot", "none.html", "--out", "x.png"], ""),
+    (["screenshot", "none.html", "--out", "x.png"], "no such HTML file"),
 ])
 def test_bad_options(tmp_path, capsys, args, message):
     args = [str(tmp_path / a) if a in ("X", "a.html", "none.yaml", "none.html", "x.png") else a

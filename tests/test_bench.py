@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+from helpers import require
 
 from satrise_drake.assembly import load_scenario
 from satrise_drake.assembly.experiment import build_experiment
@@ -12,7 +13,7 @@ from satrise_drake.bench.peer import PaperLoopRhs, run_peer
 from satrise_drake.bench.variants import max_deviation_deg, reference_e1
 from satrise_drake.runs import simulate
 
-pytest.importorskip("scipy")
+require("scipy")
 
 
 def _state_indices(experiment, context):
@@ -115,7 +116,7 @@ def test_bench_writes_its_table(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_sweep_throughput_runs_on_one_and_two_workers():
-    pytest.importorskip("dask.distributed")
+    require("dask.distributed")
     from satrise_drake.bench.__main__ import sweep_throughput
 
     result = sweep_throughput("paper-experiment", cases=1, duration_s=0.2)

@@ -22,7 +22,10 @@ def test_simulate_writes_every_file(tmp_path, capsys):
     log = np.load(out / "log.npz")
     for name in ("t", "q", "q_desired", "e1", "tau", "u", "tanh_e_f", "tanh_v", "e2"):
         assert name in log.files
-    np.testing.assert_allclose(log["e1"], log["q_desired"] - log["q"])
+    # The logged trajectory is section VI's, (45 + 60 sin 2t)(1 - exp(-0.01 t^3)) deg.
+    t = log["t"]
+    q_d = np.radians((45 + 60 * np.sin(2 * t)) * (1 - np.exp(-0.01 * t ** 3)))
+    np.testing.assert_allclose(log["q_desired"], np.column_stack([q_d, q_d]), atol=1e-12)
     assert np.all(np.abs(log["u"]) <= [52.0, 13.0])
     np.testing.assert_allclose(log["u"], [52.0, 13.0] * log["tanh_v"])
     assert json.loads(capsys.readouterr().out) == summary

@@ -5,7 +5,6 @@ import pytest
 from helpers import fixed
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from pydrake.systems.primitives import Saturation
 
 from satrise_drake.assembly import load_scenario
 from satrise_drake.runs import simulate
@@ -68,15 +67,42 @@ def test_adaptive_update_finite_and_output_within_its_bound(x, xd, acc, theta):
     assert np.all(np.isfinite(controller.EvalTimeDerivatives(context).CopyToVector()))
 
 
-@settings(max_examples=100, deadline=None)
-@given(value=st.lists(st.floats(-1e6, 1e6), min_size=2, max_size=2).map(np.array))
-def test_saturation_block_output_within_limits(value):
-    saturation = Saturation(np.array([-60.0, -15.0]), np.array([60.0, 15.0]))
-    context = saturation.CreateDefaultContext()
-    saturation.get_input_port().FixValue(context, value)
-    out = saturation.get_output_port().Eval(context)
-    assert np.all(np.abs(out) <= [60.0, 15.0])
-    np.testing.assert_array_equal(out, np.clip(value, [-60, -15], [60, 15]))
+@settings(max_examples=60, deadline=None)
+@given(q=st.lists(st.floats(-10, 10), min_size=2, max_size=2).map(np.array),
+       v=st.lists(st.floats(-1, 1), min_size=4, max_size=4).map(np.array),
+       scale=st.floats(0.3, 1.0))
+def test_the_loop_never_asks_more_torque_than_the_actuators_deliver(q, v, scale):
+    """At any state of the loop (arm and filters), with actuators weaker than designed for,
+    the torque the plant receives is within what they deliver, and M_hat(q) u is the
+    model's mass matrix times the bounded law's u."""
+    experiment, scale = _weak_loop(scale)
+    loop = experiment.loop
+    context = experiment.diagram.CreateDefaultContext()
+    loop.plant.SetPositions(loop.plant.GetMyMutableContextFromRoot(context), q)
+    loop.controller.set_law_state(loop.controller.GetMyMutableContextFromRoot(context), v)
+    saturation = loop.saturation
+    tau = saturation.get_output_port().Eval(saturation.GetMyContextFromRoot(context))
+    limits = scale * np.array([60.0, 15.0])
+    assert np.all(np.abs(tau) <= limits + 1e-12)
+    u = loop.controller.get_control_output_port().Eval(
+        loop.controller.GetMyContextFromRoot(context))
+    m = loop.inertia_shaping.mass_matrix(q)
+    np.testing.assert_allclose(tau, np.clip(m @ u, -limits, limits), rtol=1e-12, atol=1e-12)
+
+
+_LOOPS = {}
+
+
+def _weak_loop(scale):
+    """The paper loop with actuators of ``scale`` times the limits (cached per scale step)."""
+    from satrise_drake.assembly.experiment import build_experiment
+
+    key = round(scale, 1)
+    if key not in _LOOPS:
+        scenario = load_scenario()
+        scenario.actuator_limit_scale = key
+        _LOOPS[key] = build_experiment(scenario)
+    return _LOOPS[key], key
 
 
 @settings(max_examples=4, deadline=None)

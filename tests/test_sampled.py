@@ -148,8 +148,9 @@ def test_hardware_scenario_runs_every_controller():
         assert np.all(np.abs(run["tau"]) <= [60.0, 15.0])
         d = 2 * np.pi / 614400
         counts = run["q_measured"] / d
-        # Measured positions are whole counts plus the noise of one count at most few sigma.
-        assert np.max(np.abs(counts - np.round(counts))) <= 0.5 + 1e-6
+        # The encoder comes after the noise in the chain: what the controller reads are
+        # whole counts.
+        np.testing.assert_allclose(counts, np.round(counts), rtol=0, atol=1e-6)
         assert np.std(run["q_measured"] - run["q"]) < 5e-5
 
 

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from helpers import run_cli
+from helpers import run_cli, require
 
 from satrise_drake.assembly import load_scenario
 from satrise_drake.assembly.controllers import gain_space
@@ -14,8 +14,8 @@ from satrise_drake.runs.simulate import Runner, simulate
 from satrise_drake.studies.parameters import Parameter, apply_value, cases
 from satrise_drake.studies.sweep import load_sweep_config, run_sweep
 
-pytest.importorskip("dask.distributed")
-pytest.importorskip("optuna")
+require("dask.distributed")
+require("optuna")
 
 SWEEP = """
 base: paper-experiment
@@ -155,13 +155,38 @@ def test_sweep_command_writes_table_report_and_figures(tmp_path, sweep_file, cap
     assert code == 2 and "sweep file not found" in err and not (tmp_path / "x").exists()
 
 
-def test_gain_space_centre_is_the_shipped_pid():
+def _rise_loop_speed(gains) -> np.ndarray:
+    """Per joint, the largest |pole| of the RISE error loop linearised at zero (written out
+    here from eqs. (6), (8), (11), (12) with the sign term left out and tau = M u)."""
+    speeds = []
+    for a1, a2, a3, g1, g2 in zip(gains.alpha1, gains.alpha2, gains.alpha3, gains.gamma1,
+                                  gains.gamma2):
+        k = a2 + a3 + g2 - a1
+        a = np.array([[0, 1, 0, 0], [0, 0, 0, -g1], [1 - g1 * a1, -g1, -g1 - g2, 0],
+                      [k * a1, k, k, 0]], dtype=float)
+        speeds.append(np.abs(np.linalg.eigvals(a)).max())
+    return np.array(speeds)
+
+
+def test_the_shipped_pid_is_a_triple_pole_at_the_rise_loop_speed():
+    """The shipped PID gains in closed form: m (s + w)^3, kd = 3 m w, kp = 3 m w^2,
+    ki = m w^3, with w the RISE loop's speed and m each joint's smallest effective inertia
+    1 / (M^-1)_ii of the closed-form two-link mass matrix, both computed here."""
     scenario = load_scenario()
-    space = gain_space(scenario, "pid-antiwindup")
-    gains = space.gains(np.zeros(6))  # a triple pole at the RISE loop's speed
-    np.testing.assert_allclose(gains.kp, scenario.pid_antiwindup.kp, rtol=1e-5)
-    np.testing.assert_allclose(gains.ki, scenario.pid_antiwindup.ki, rtol=1e-5)
-    np.testing.assert_allclose(gains.kd, scenario.pid_antiwindup.kd, rtol=1e-5)
+    from satrise_drake.assembly.arm import load_arm, two_link_parameters
+
+    p = two_link_parameters(load_arm(scenario.model))
+    c2 = np.cos(np.linspace(-np.pi, np.pi, 3601))
+    m11, m12, m22 = p.p1 + 2 * p.p3 * c2, p.p2 + p.p3 * c2, p.p2
+    det = m11 * m22 - m12 ** 2
+    m = np.array([np.min(det / m22), np.min(det / m11)])
+    w = _rise_loop_speed(scenario.saturated_rise.gains)
+    np.testing.assert_allclose(scenario.pid_antiwindup.kd, 3 * m * w, rtol=1e-4)
+    np.testing.assert_allclose(scenario.pid_antiwindup.kp, 3 * m * w ** 2, rtol=1e-4)
+    np.testing.assert_allclose(scenario.pid_antiwindup.ki, m * w ** 3, rtol=1e-4)
+    # and the gain space's centre is that point
+    gains = gain_space(scenario, "pid-antiwindup").gains(np.zeros(6))
+    np.testing.assert_allclose(gains.kp, 3 * m * w ** 2, rtol=1e-4)
     with pytest.raises(ValueError, match="not searched"):
         gain_space(scenario, "saturated-rise")
 

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass
 from importlib import resources
 
 import numpy as np
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import DiagramBuilder
 
 
@@ -54,24 +54,21 @@ def load_arm(urdf_path: str, builder: DiagramBuilder | None = None) -> Multibody
         plant, _ = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
     else:
         plant = MultibodyPlant(time_step=0.0)
+    parser = Parser(plant)
+    parser.SetStrictParsing()  # what Drake would only warn of (a negative mass) is an error
     try:
-        Parser(plant).AddModels(path)
+        parser.AddModels(path)
     except Exception as error:  # noqa: BLE001 (Drake's parser raises RuntimeError, SyntaxError...)
         first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
-        raise ValueError(f"cannot load model {path!r}: {first}") from None
+        first = first.split(": error: ", 1)[-1]  # the file is named already
+        first = re.sub(r"Failure at \S+ in \w+\(\): ", "", first)  # Drake's source location
+        raise ValueError(f"cannot load model {path!r}: {first[:160]}") from None
     plant.Finalize()
     n = plant.num_velocities()
     if n == 0 or plant.num_positions() != n or plant.num_actuators() != n:
         raise ValueError(
             f"model {path!r} must have one actuated joint per degree of freedom with nq == nv; "
             f"got nq={plant.num_positions()}, nv={n}, actuators={plant.num_actuators()}")
-    context = plant.CreateDefaultContext()
-    for index in range(1, plant.num_bodies()):  # 0 is the world
-        body = plant.get_body(BodyIndex(index))
-        inertia = body.CalcSpatialInertiaInBodyFrame(context)
-        if not (inertia.get_mass() >= 0 and inertia.IsPhysicallyValid()):
-            raise ValueError(f"model {path!r}: body {body.name()!r} has no physical inertia "
-                             f"(mass {inertia.get_mass():g} kg)")
     return plant
 
 

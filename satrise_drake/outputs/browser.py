@@ -5,6 +5,8 @@ import shutil
 import subprocess
 import tempfile
 
+from satrise_drake.outputs.files import atomic_file, check_output_file
+
 CHROMIUM_CANDIDATES = ("chromium", "chromium-browser", "google-chrome", "chrome")
 
 # Root needs --no-sandbox; this machine's closed network needs the rest (no background
@@ -39,16 +41,15 @@ def screenshot_html(html_path: str, png_path: str, *, at_s: float = 1.0,
     Raises:
         ValueError: no Chromium, no such page, or Chromium failed (with its first line).
     """
-    chromium = find_chromium()
-    if chromium is None:
-        raise ValueError("headless screenshot needs Chromium: apt-get install chromium "
-                         "(or set CHROMIUM to the executable)")
     if not os.path.isfile(html_path):
         raise ValueError(f"no such HTML file: {html_path!r}")
     if not at_s >= 0:
         raise ValueError(f"at_s must be >= 0; got {at_s}")
-    out = os.path.abspath(png_path)
-    os.makedirs(os.path.dirname(out), exist_ok=True)
+    out = check_output_file(png_path, "PNG file")
+    chromium = find_chromium()
+    if chromium is None:
+        raise ValueError("headless screenshot needs Chromium: apt-get install chromium "
+                         "(or set CHROMIUM to the executable)")
     with tempfile.TemporaryDirectory(prefix="satrise-chromium-") as profile:
         tmp_png = os.path.join(profile, "shot.png")
         command = [chromium, *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
@@ -63,5 +64,6 @@ def screenshot_html(html_path: str, png_path: str, *, at_s: float = 1.0,
         if result.returncode != 0 or not os.path.isfile(tmp_png):
             lines = (result.stderr or result.stdout or "no output").strip().splitlines()
             raise ValueError(f"Chromium failed (exit {result.returncode}): {lines[-1] if lines else ''}")
-        shutil.move(tmp_png, out)
+        with atomic_file(out) as tmp, open(tmp_png, "rb") as source, open(tmp, "wb") as target:
+            shutil.copyfileobj(source, target)
     return out
