@@ -74,8 +74,8 @@ SCENARIOS = {
     "a key written twice": ("duration_s: 1\nduration_s: 2\n", "appears twice"),
     "a hidden root key": ("_notes: 1\n", "unknown field '_notes'"),
     "a seed that is not whole":
-        ("control_period_s: 0.001\nsensors:\n  position_noise_std_rad: 1.0e-5\n"
-         "  noise_seed: 1.5\n", "whole number"),
+        (("control_period_s: 0.001\nsensors:\n  position_noise_std_rad: 1.0e-5\n"
+         "  noise_seed: 1.5\n"), "whole number"),
     "encoder counts that are not whole":
         ("control_period_s: 0.001\nsensors:\n  encoder_counts_per_rev: 1000.5\n", "whole number"),
     "logs at 100 MHz": ("simulation:\n  log_period_s: 1.0e-8\n", "log_period_s"),
@@ -173,8 +173,8 @@ SWEEP = "base: paper-experiment\ncontrollers: [pid-antiwindup]\nduration_s: 0.2\
 
 @pytest.mark.parametrize("extra, message", [
     ("samples: 1000000000\n", "above the limit"),
-    ("samples: 2\nparameters:\n  - {path: 'initial_position_deg[0]', values: [1, 2]}\n"
-     "duration_s: .inf\n", "appears twice"),
+    (("samples: 2\nparameters:\n  - {path: 'initial_position_deg[0]', values: [1, 2]}\n"
+     "duration_s: .inf\n"), "appears twice"),
 ])
 def test_unbounded_sweeps_are_refused_before_the_cluster(tmp_path, capsys, out, extra, message):
     require("dask.distributed")
@@ -259,5 +259,5 @@ def test_a_second_writer_of_a_folder_is_refused(capsys, out):
         import subprocess
         result = subprocess.run([sys.executable, "-m", "satrise_drake.cli", "simulate",
                                  "--out", str(out), *QUICK], capture_output=True, text=True,
-                                timeout=120)
+                                check=False, timeout=120)
     assert result.returncode == 2 and "being written by another process" in result.stderr

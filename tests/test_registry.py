@@ -60,9 +60,11 @@ def test_a_fourth_controller_runs_everywhere(fourth_controller, tmp_path):
     assert list(runs) == ["pid-antiwindup", "adaptive-bounded", "saturated-rise", NAME]
     files = write_comparison(runs, str(tmp_path / "cmp"), scenario.name,
                              scenario.torque_limits_nm)
-    text = open(files["comparison.md"]).read()
+    with open(files["comparison.md"]) as f:
+        text = f.read()
     assert "| computed-torque PD |" in text
-    assert NAME in json.load(open(files["comparison.json"]))["controllers"]
+    with open(files["comparison.json"]) as f:
+        assert NAME in json.load(f)["controllers"]
 
     cases = load_cases()[:1]
     cases[0].scenario.duration_s, cases[0].scenario.steady_state_from_s = 0.6, 0.3

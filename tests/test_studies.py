@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from helpers import run_cli, require
+from helpers import require, run_cli
 
 from satrise_drake.assembly import load_scenario
 from satrise_drake.assembly.controllers import gain_space

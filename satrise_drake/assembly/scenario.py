@@ -302,7 +302,7 @@ def read_yaml_file(path: str, kind: str):
                          f"{LIMITS.file_bytes:,}")
     try:
         with open(path, encoding="utf-8") as f:
-            raw = yaml.load(f, Loader=_StrictLoader)  # noqa: S506 (a safe loader)
+            raw = yaml.load(f, Loader=_StrictLoader)
     except (yaml.YAMLError, UnicodeDecodeError) as error:
         message = " ".join(str(error).split())
         raise ValueError(f"{kind} file {path!r} is not valid YAML: {message[:200]}") from None

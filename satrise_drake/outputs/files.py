@@ -272,9 +272,8 @@ def atomic_file(path: str, *, shared: bool = True):
 
 def atomic_write_text(path: str, text: str, *, shared: bool = True) -> int:
     """Writes ``text`` to ``path`` at once (``atomic_file``); returns its size in bytes."""
-    with atomic_file(path, shared=shared) as tmp:
-        with open(tmp, "w") as f:
-            f.write(text)
+    with atomic_file(path, shared=shared) as tmp, open(tmp, "w") as f:
+        f.write(text)
     return os.path.getsize(path)
 
 

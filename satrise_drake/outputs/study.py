@@ -87,8 +87,8 @@ def sweep_markdown(rows: list[dict], config, limits, table: Path, wall_s: float,
         "",
     ]
     if missing:
-        lines += [f"**Interrupted: {missing} runs of {len(rows) + missing} did not finish**; "
-                  "the table and these figures hold the ones that did.", ""]
+        lines += [(f"**Interrupted: {missing} runs of {len(rows) + missing} did not finish**; "
+                  "the table and these figures hold the ones that did."), ""]
     lines += [
         "Varied: " + ("; ".join(_describe(p) for p in config.parameters) or "nothing") + ".",
         "",
@@ -302,8 +302,8 @@ def write_tune(result, out_dir: str) -> Path:
                   f"most {', '.join(f'{w:.2f}' for w in result.space.w_max)} rad/s; history "
                   f"`{table.name}`."), ""]
         if result.missing:
-            lines += [f"**Interrupted ({result.interrupted}): {result.missing} trials did not "
-                      "run.**", ""]
+            lines += [(f"**Interrupted ({result.interrupted}): {result.missing} trials did not "
+                      "run.**"), ""]
         if feasible.any():
             fig, ax = plt.subplots(figsize=(6, 3.5))
             trials = np.arange(len(values))
@@ -321,15 +321,15 @@ def write_tune(result, out_dir: str) -> Path:
             gains = result.gains_document()
             block = "\n".join(f"  {k}: [{', '.join(f'{v:.6g}' for v in vs)}]"
                               for k, vs in gains[result.field].items())
-            lines += [f"Best summed steady-state RMS error {result.best_value:.5f} deg, "
-                      "`gains.yaml`:", "", "```yaml", f"{result.field}:", block, "```", "",
+            lines += [(f"Best summed steady-state RMS error {result.best_value:.5f} deg, "
+                      "`gains.yaml`:"), "", "```yaml", f"{result.field}:", block, "```", "",
                       "![history](history.png)", ""]
             (folder / "gains.yaml").write_text(
                 f"# satrise-drake tune: best of {len(result.trials)} trials: summed "
                 f"steady-state RMS error {result.best_value:.5f} deg\n" + yaml_dump(gains))
         else:
-            lines += ["No trial was feasible (every run failed, went non-finite or left the "
-                      "limits; the table says why): no `gains.yaml`.", ""]
+            lines += [("No trial was feasible (every run failed, went non-finite or left the "
+                      "limits; the table says why): no `gains.yaml`."), ""]
         (folder / "tune.md").write_text("\n".join(lines))
     final = "gains.yaml" if feasible.any() else "tune.md"
     return Path(out_dir) / final

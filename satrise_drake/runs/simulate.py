@@ -185,7 +185,8 @@ def _collect(experiment: Experiment, scenario: Scenario, simulator: Simulator, d
 
     e1_deg = np.degrees(arrays["e1"])
     tau = arrays["tau"]
-    end_time = float(t[-1]) if t.size else 0.0
+    # Where the run ended (the last logged sample may lie up to one log period before).
+    end_time = float(context.get_time())
     try:
         mask = steady_state_mask(t, scenario.steady_state_from_s)
         rms_error = rms(e1_deg[mask], axis=0)

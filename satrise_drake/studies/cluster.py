@@ -179,7 +179,7 @@ def run_tasks(client, tasks: list[Task],
                 rows[i] = failed_row(tasks[i], f"the run's worker failed: {_one_line(error)}")
             if progress:
                 progress(done, len(tasks))
-    except BaseException as error:  # noqa: BLE001 (an interrupt: keep what finished)
+    except BaseException as error:
         with contextlib.suppress(Exception):
             client.cancel(futures)
         reason = "interrupted" if isinstance(error, KeyboardInterrupt) else _one_line(error)

@@ -10,8 +10,8 @@ import copy
 
 import numpy as np
 
-from satrise_drake.assembly.scenario import Scenario, validate_scenario
 from satrise_drake.assembly.limits import check_runs
+from satrise_drake.assembly.scenario import Scenario, validate_scenario
 from satrise_drake.studies.cluster import StudyInterrupted, Task, run_tasks
 from satrise_drake.systems.trajectory import DesiredTrajectory
 

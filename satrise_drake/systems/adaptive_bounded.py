@@ -107,7 +107,7 @@ class AdaptiveGains:
 class AdaptiveTerms:
     """What the adaptive law needs of one Context: e1, e1' and ``Y_d``."""
 
-    __slots__ = ("e1", "e1dot", "y_d", "theta", "inputs")
+    __slots__ = ("e1", "e1dot", "inputs", "theta", "y_d")
 
     def __init__(self, e1, e1dot, y_d, theta, inputs):
         self.e1, self.e1dot, self.y_d, self.theta, self.inputs = e1, e1dot, y_d, theta, inputs

@@ -40,7 +40,7 @@ class PidGains:
 class PidTerms:
     """What the PID needs of one Context: e1 and the unsaturated torque."""
 
-    __slots__ = ("e1", "tau_c", "inputs")
+    __slots__ = ("e1", "inputs", "tau_c")
 
     def __init__(self, e1, tau_c, inputs):
         self.e1, self.tau_c, self.inputs = e1, tau_c, inputs

@@ -55,7 +55,7 @@ _COSH_LIMIT = 710.0
 class RiseTerms:
     """What the law needs of one Context: eqs. (5), (6) and the saturated filter states."""
 
-    __slots__ = ("e1", "e2", "tanh_e1", "s", "x", "inputs")
+    __slots__ = ("e1", "e2", "inputs", "s", "tanh_e1", "x")
 
     def __init__(self, e1, e2, tanh_e1, s, x, inputs):
         self.e1 = e1            # eq. (5), per joint
@@ -220,7 +220,7 @@ class SaturatedRiseController(TrackingLaw):
         if -self._inner < min(x) and max(x) < self._inner:
             return x  # strictly inside: nothing to clamp (the common case)
         lower, upper = self._lower, self._upper
-        return [lower[k] if value < lower[k] else (upper[k] if value > upper[k] else value)
+        return [lower[k] if value < lower[k] else min(value, upper[k])
                 for k, value in enumerate(x)]
 
     def _saturated(self, clamped: list) -> list:
