@@ -62,3 +62,13 @@ def test_every_shipped_scenario_loads():
     assert hardware.friction == default.friction  # the hardware scenario is the same arm
     assert sharp.friction.coulomb_sharpness_s_per_rad == [20.0, 20.0]
     assert sharp.friction.coulomb_nm == default.friction.coulomb_nm
+
+
+def test_numbers_in_exponent_form_are_numbers(tmp_path):
+    """YAML 1.2 (and Drake's reader) read 1e-3 as a float; YAML 1.1 would read a string."""
+    path = tmp_path / "s.yaml"
+    path.write_text("control_period_s: 1e-3\nduration_s: 2E1\nsteady_state_from_s: 5\n"
+                    "payload:\n  mass_kg: .3e0\n")
+    scenario = load_scenario(str(path))
+    assert (scenario.control_period_s, scenario.duration_s, scenario.payload.mass_kg) == \
+        (0.001, 20.0, 0.3)

@@ -5,6 +5,7 @@ import copy
 import dataclasses
 import math
 import os
+import re
 import typing
 from dataclasses import dataclass, field
 
@@ -273,7 +274,9 @@ def excerpt(value, limit: int = 60) -> str:
 
 
 class _StrictLoader(yaml.SafeLoader):
-    """PyYAML's safe loader that refuses a key written twice in one mapping."""
+    """PyYAML's safe loader that refuses a key written twice in one mapping, and reads the
+    numbers YAML 1.2 (and Drake's own reader) calls floats but YAML 1.1 does not: an exponent
+    without a decimal point or without a sign (``1e-3``, ``2E5``, ``1.0e200``)."""
 
     def construct_mapping(self, node, deep=False):
         seen = set()
@@ -284,6 +287,14 @@ class _StrictLoader(yaml.SafeLoader):
                     None, None, f"the key {key!r} appears twice", key_node.start_mark)
             seen.add(key)
         return super().construct_mapping(node, deep=deep)
+
+
+_StrictLoader.yaml_implicit_resolvers = {
+    first: list(resolvers) for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+_StrictLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."))
 
 
 def read_yaml_file(path: str, kind: str):
