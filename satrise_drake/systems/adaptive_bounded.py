@@ -11,10 +11,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, Context
+from pydrake.systems.scalar_conversion import TemplateSystem
 
 from satrise_drake.systems.box import project_derivative
-from satrise_drake.systems.law import TrackingLaw
+from satrise_drake.systems.law import TrackingLaw_
 from satrise_drake.systems.per_joint import per_joint_arrays, positive_limits
+from satrise_drake.systems.scalars import SCALARS
 
 PARAMETER_NAMES = ("p1", "p2", "p3", "fd1", "fd2")
 
@@ -113,9 +115,10 @@ class AdaptiveTerms:
         self.e1, self.e1dot, self.y_d, self.theta, self.inputs = e1, e1dot, y_d, theta, inputs
 
 
-def _regressor_rows(q, qdot, qddot) -> list:
-    """``planar_two_link_regressor`` as rows of floats (the law's hot path)."""
-    c2, s2 = math.cos(q[1]), math.sin(q[1])
+def _regressor_rows(q, qdot, qddot, functions=math) -> list:
+    """``planar_two_link_regressor`` as rows of scalars (the law's hot path), with the
+    ``cos`` and ``sin`` of ``functions``."""
+    c2, s2 = functions.cos(q[1]), functions.sin(q[1])
     return [
         [qddot[0], qddot[1], c2 * (2 * qddot[0] + qddot[1]) - s2 * (2 * qdot[0] * qdot[1]
                                                                    + qdot[1] ** 2), qdot[0], 0.0],
@@ -123,7 +126,7 @@ def _regressor_rows(q, qdot, qddot) -> list:
     ]
 
 
-class AdaptiveBoundedTorqueController(TrackingLaw):
+class _AdaptiveBoundedTorque:
     r"""Adaptive full-state feedback with a torque bound known a priori (reconstructed).
 
     .. pydrake_system::
@@ -166,8 +169,8 @@ class AdaptiveBoundedTorqueController(TrackingLaw):
         period: 0 for continuous time, else the sampling period [s].
     """
 
-    def __init__(self, gains: AdaptiveGains, torque_limits, desired_velocity_bound,
-                 desired_acceleration_bound, *, period: float = 0.0):
+    def _construct(self, gains: AdaptiveGains, torque_limits, desired_velocity_bound,
+                   desired_acceleration_bound, *, period: float = 0.0, converter=None):
         if not isinstance(gains, AdaptiveGains):
             raise TypeError(f"gains must be AdaptiveGains; got {type(gains).__name__}")
         g = gains.arrays()
@@ -179,6 +182,8 @@ class AdaptiveBoundedTorqueController(TrackingLaw):
         limits = positive_limits("torque_limits", torque_limits, 2)
         bounds = [np.asarray(b, dtype=float) for b in (desired_velocity_bound,
                                                        desired_acceleration_bound)]
+        self._limits_and_bounds = (torque_limits, desired_velocity_bound,
+                                   desired_acceleration_bound)
         if any(b.shape != (2,) or np.any(b < 0) or not np.all(np.isfinite(b)) for b in bounds):
             raise ValueError("desired trajectory bounds must hold 2 finite numbers >= 0 each")
         theta_max = np.maximum(np.abs(self._lower), np.abs(self._upper))
@@ -192,8 +197,9 @@ class AdaptiveBoundedTorqueController(TrackingLaw):
         self._lambda_p_list, self._lambda_v_list = self._lambda_p.tolist(), self._lambda_v.tolist()
         self._alpha_list, self._gamma_list = self._alpha.tolist(), self._gamma.tolist()
         self._lower_list, self._upper_list = self._lower.tolist(), self._upper.tolist()
-        TrackingLaw.__init__(self, 2, g["theta_initial"], period=period,
-                             extra_inputs=(("desired_acceleration", 2),))
+        TrackingLaw_[self._scalar].__init__(self, 2, g["theta_initial"], period=period,
+                                            extra_inputs=(("desired_acceleration", 2),),
+                                            converter=converter)
         self._theta = self.DeclareVectorOutputPort(
             "theta_hat", 5, self._CalcTheta, prerequisites_of_calc={self.all_state_ticket()})
 
@@ -224,14 +230,15 @@ class AdaptiveBoundedTorqueController(TrackingLaw):
     def _calc_terms(self, theta: list, estimated: list, desired: list,
                     extra: dict) -> AdaptiveTerms:
         """e1, e1' and the regressor on the desired trajectory, ``Y_d``."""
-        y_d = _regressor_rows(desired[:2], desired[2:], extra["desired_acceleration"])
+        y_d = _regressor_rows(desired[:2], desired[2:], extra["desired_acceleration"],
+                              self._math)
         e1 = [desired[0] - estimated[0], desired[1] - estimated[1]]
         e1dot = [desired[2] - estimated[2], desired[3] - estimated[3]]
         return AdaptiveTerms(e1, e1dot, y_d, theta, (estimated, desired, extra))
 
     def _control_from_terms(self, terms: AdaptiveTerms) -> list:
         """``Y_d theta_hat + K_p Tanh(Lambda_p e1) + K_v Tanh(Lambda_v e1')``."""
-        theta, tanh = self._clamp(terms.theta), math.tanh
+        theta, tanh = self._clamp(terms.theta), self._math.tanh
         kp, kv, lp, lv = self._kp_list, self._kv_list, self._lambda_p_list, self._lambda_v_list
         return [sum(y * p for y, p in zip(terms.y_d[i], theta))
                 + kp[i] * tanh(lp[i] * terms.e1[i]) + kv[i] * tanh(lv[i] * terms.e1dot[i])
@@ -239,7 +246,7 @@ class AdaptiveBoundedTorqueController(TrackingLaw):
 
     def _derivative_from_terms(self, terms: AdaptiveTerms, context: Context) -> list:
         """``Proj_box(Gamma Y_d^T (e1' + alpha Tanh(e1)))``."""
-        alpha, tanh = self._alpha_list, math.tanh
+        alpha, tanh = self._alpha_list, self._math.tanh
         error = [terms.e1dot[i] + alpha[i] * tanh(terms.e1[i]) for i in range(2)]
         y_d = terms.y_d
         update = [rate * (y_d[0][j] * error[0] + y_d[1][j] * error[1])
@@ -249,3 +256,21 @@ class AdaptiveBoundedTorqueController(TrackingLaw):
     def _CalcTheta(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self.estimates(context))
 
+
+
+@TemplateSystem.define("AdaptiveBoundedTorqueController_", T_list=SCALARS)
+def AdaptiveBoundedTorqueController_(T):
+    """``AdaptiveBoundedTorqueController`` for the scalar type ``T`` of ``SCALARS``."""
+
+    class AdaptiveBoundedTorqueController(_AdaptiveBoundedTorque, TrackingLaw_[T]):
+        __doc__ = _AdaptiveBoundedTorque.__doc__
+        _construct = _AdaptiveBoundedTorque._construct
+
+        def _construct_copy(self, other, converter=None):
+            _AdaptiveBoundedTorque._construct(self, other._gains, *other._limits_and_bounds,
+                                              period=other._period, converter=converter)
+
+    return AdaptiveBoundedTorqueController
+
+
+AdaptiveBoundedTorqueController = AdaptiveBoundedTorqueController_[None]

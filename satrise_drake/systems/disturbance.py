@@ -3,7 +3,10 @@
 import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, Context, LeafSystem
+from pydrake.systems.framework import BasicVector, Context, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from satrise_drake.systems.scalars import SCALARS, math_for
 
 
 def disturbance_arrays(num_joints: int, sine_amplitude_nm=(), sine_frequency_rad_s=(),
@@ -32,7 +35,7 @@ def disturbance_arrays(num_joints: int, sine_amplitude_nm=(), sine_frequency_rad
     return tuple(arrays)
 
 
-class DisturbanceTorque(LeafSystem):
+class _DisturbanceTorque:
     """``d_i(t) = A_i sin(w_i t) + B_i [t_0 <= t < t_0 + D]`` [N m], on top of the friction.
 
     .. pydrake_system::
@@ -50,10 +53,12 @@ class DisturbanceTorque(LeafSystem):
         (Empty lists mean none; see ``disturbance_arrays``.)
     """
 
-    def __init__(self, sine_amplitude_nm=(), sine_frequency_rad_s=(), step_amplitude_nm=(),
-                 step_start_s: float = 0.0, step_duration_s: float = np.inf, *,
-                 num_joints: int | None = None):
-        LeafSystem.__init__(self)
+    def _construct(self, sine_amplitude_nm=(), sine_frequency_rad_s=(), step_amplitude_nm=(),
+                   step_start_s: float = 0.0, step_duration_s: float = np.inf, *,
+                   num_joints: int | None = None, converter=None):
+        LeafSystem_[self._scalar].__init__(self, converter)
+        self._arguments = (sine_amplitude_nm, sine_frequency_rad_s, step_amplitude_nm,
+                           step_start_s, step_duration_s, num_joints)
         n = num_joints or len(sine_amplitude_nm) or len(step_amplitude_nm)
         arrays = disturbance_arrays(n, sine_amplitude_nm, sine_frequency_rad_s, step_amplitude_nm,
                                     step_start_s, step_duration_s)
@@ -71,4 +76,26 @@ class DisturbanceTorque(LeafSystem):
     def _CalcForce(self, context: Context, output: BasicVector) -> None:
         t = context.get_time()
         on = 1.0 if self._t0 <= t < self._t1 else 0.0
-        output.SetFromVector([a * math.sin(w * t) + b * on for a, w, b in self._per_joint])
+        sin = self._math.sin
+        output.SetFromVector([a * sin(w * t) + b * on for a, w, b in self._per_joint])
+
+
+@TemplateSystem.define("DisturbanceTorque_", T_list=SCALARS)
+def DisturbanceTorque_(T):
+    """``DisturbanceTorque`` for the scalar type ``T`` of ``SCALARS``."""
+
+    class DisturbanceTorque(_DisturbanceTorque, LeafSystem_[T]):
+        __doc__ = _DisturbanceTorque.__doc__
+        _scalar = T
+        _math = math_for(T)
+        _construct = _DisturbanceTorque._construct
+
+        def _construct_copy(self, other, converter=None):
+            *arguments, num_joints = other._arguments
+            _DisturbanceTorque._construct(self, *arguments, num_joints=num_joints,
+                                          converter=converter)
+
+    return DisturbanceTorque
+
+
+DisturbanceTorque = DisturbanceTorque_[None]

@@ -5,10 +5,12 @@ from __future__ import annotations
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.symbolic import MakeVectorVariable
-from pydrake.systems.framework import BasicVector, Context, Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import BasicVector, Context, Diagram, DiagramBuilder, LeafSystem_
 from pydrake.systems.primitives import Multiplexer
+from pydrake.systems.scalar_conversion import TemplateSystem
 
 from satrise_drake.systems.expressions import expression_system
+from satrise_drake.systems.scalars import SCALARS
 
 # Up to this many joints, M_hat(q) u is a closed-form expression that Drake evaluates in C++;
 # above, Drake's CalcMassMatrix is called from Python. The symbolic mass matrix has no shared
@@ -109,20 +111,32 @@ def _symbolic_mass_matrix(plant: MultibodyPlant, q) -> np.ndarray:
     return symbolic_plant.CalcMassMatrix(context)
 
 
-class _MassMatrixProduct(LeafSystem):
-    """``scale M(q) u`` with Drake's ``CalcMassMatrix`` (arms too large for the expression)."""
+@TemplateSystem.define("_MassMatrixProduct_", T_list=SCALARS)
+def _MassMatrixProduct_(T):
+    class _MassMatrixProduct(LeafSystem_[T]):
+        """``scale M(q) u`` with Drake's ``CalcMassMatrix`` (arms too large for the
+        expression); its ``AutoDiffXd`` form uses the plant converted alike."""
 
-    def __init__(self, plant: MultibodyPlant, scale: float):
-        LeafSystem.__init__(self)
-        n = plant.num_velocities()
-        self._plant, self._plant_context = plant, plant.CreateDefaultContext()
-        self._scale, self._n = scale, n
-        self._estimated_state = self.DeclareVectorInputPort("estimated_state", 2 * n)
-        self._control = self.DeclareVectorInputPort("control", n)
-        self.DeclareVectorOutputPort("generalized_force", n, self._CalcForce)
+        def _construct(self, plant: MultibodyPlant, scale: float, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            n = plant.num_velocities()
+            self._plant, self._plant_context = plant, plant.CreateDefaultContext()
+            self._scale, self._n = scale, n
+            self._estimated_state = self.DeclareVectorInputPort("estimated_state", 2 * n)
+            self._control = self.DeclareVectorInputPort("control", n)
+            self.DeclareVectorOutputPort("generalized_force", n, self._CalcForce)
 
-    def _CalcForce(self, context: Context, output: BasicVector) -> None:
-        self._plant.SetPositions(self._plant_context,
-                                 self._estimated_state.Eval(context)[: self._n])
-        output.SetFromVector(self._scale * (self._plant.CalcMassMatrix(self._plant_context)
-                                            @ self._control.Eval(context)))
+        def _construct_copy(self, other, converter=None):
+            plant = other._plant if T is float else other._plant.ToScalarType[T]()
+            _MassMatrixProduct._construct(self, plant, other._scale, converter=converter)
+
+        def _CalcForce(self, context: Context, output: BasicVector) -> None:
+            self._plant.SetPositions(self._plant_context,
+                                     self._estimated_state.Eval(context)[: self._n])
+            output.SetFromVector(self._scale * (self._plant.CalcMassMatrix(self._plant_context)
+                                                @ self._control.Eval(context)))
+
+    return _MassMatrixProduct
+
+
+_MassMatrixProduct = _MassMatrixProduct_[None]

@@ -20,25 +20,33 @@ per-call overhead several times over.
 """
 
 import numpy as np
+from pydrake.common.cpp_template import TemplateClass
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import (
     BasicVector,
+    BasicVector_,
     Context,
     ContinuousState,
     EventStatus,
-    LeafSystem,
+    LeafSystem_,
     State,
     ValueProducer,
 )
 
+from satrise_drake.systems.scalars import SCALARS, math_for
 
-class TrackingLaw(LeafSystem):
+
+class _TrackingLaw:
     """Base of the tracking controllers: ``estimated_state``, ``desired_state`` in,
     ``control`` out, continuous or sampled (see the module docstring).
 
     Subclasses give ``_calc_terms`` (what the law needs of one Context, computed once and
     cached; it keeps the inputs it was made from as ``terms.inputs``),
-    ``_derivative_from_terms`` and ``_control_from_terms`` (or ``_control_from_state``).
+    ``_derivative_from_terms`` and ``_control_from_terms`` (or ``_control_from_state``),
+    with the elementary functions of ``self._math``, so that the same code runs on floats
+    and, scalar-converted, on ``AutoDiffXd``. A law defined with Drake's ``TemplateSystem``
+    over ``TrackingLaw_`` (as the shipped laws are, and ``docs/contributing.md`` shows)
+    converts; a plain subclass of ``TrackingLaw`` runs in float only.
     """
 
     # Whether the control reads the inputs. A continuous law whose output is a function of
@@ -47,8 +55,11 @@ class TrackingLaw(LeafSystem):
     _CONTROL_READS_INPUTS = True
 
     def __init__(self, num_joints: int, x0, *, period: float = 0.0, extra_inputs=(),
-                 extra_discrete=()):
-        LeafSystem.__init__(self)
+                 extra_discrete=(), converter=None):
+        if converter is None:
+            LeafSystem_[self._scalar].__init__(self)
+        else:
+            LeafSystem_[self._scalar].__init__(self, converter)
         period = float(period)
         if not np.isfinite(period) or period < 0:
             raise ValueError(f"control period must be >= 0 (0 = continuous); got {period}")
@@ -71,7 +82,7 @@ class TrackingLaw(LeafSystem):
             offset += values.size
             extra_values.append(values)
         if period == 0.0:
-            self.DeclareContinuousState(BasicVector(x0))
+            self.DeclareContinuousState(BasicVector_[self._scalar](x0))
             law_state_ticket = self.xc_ticket()
             self._discrete_index = (self.DeclareDiscreteState(np.concatenate(extra_values))
                                     if extra_values else None)
@@ -156,13 +167,13 @@ class TrackingLaw(LeafSystem):
     def law_state(self, context: Context) -> np.ndarray:
         """The controller's state x (continuous or discrete), a copy."""
         if self.is_sampled:
-            return context.get_discrete_state(self._discrete_index).get_value()[: self._m].copy()
+            return context.get_discrete_state(self._discrete_index).CopyToVector()[: self._m]
         return context.get_continuous_state_vector().CopyToVector()
 
     def set_law_state(self, context: Context, x) -> None:
         x = np.asarray(x, dtype=float)
         if self.is_sampled:
-            values = context.get_discrete_state(self._discrete_index).get_value().copy()
+            values = context.get_discrete_state(self._discrete_index).CopyToVector()
             values[: self._m] = x
             context.SetDiscreteState(self._discrete_index, values)
         else:
@@ -170,11 +181,11 @@ class TrackingLaw(LeafSystem):
 
     def _extra_values(self, context: Context, name: str) -> np.ndarray:
         """The extra discrete values ``name`` in ``context``, a copy."""
-        return context.get_discrete_state(self._discrete_index).get_value()[
+        return context.get_discrete_state(self._discrete_index).CopyToVector()[
             self._extra_layout[name]].copy()
 
     def _set_extra_values(self, context: Context, name: str, values) -> None:
-        all_values = context.get_discrete_state(self._discrete_index).get_value().copy()
+        all_values = context.get_discrete_state(self._discrete_index).CopyToVector()
         all_values[self._extra_layout[name]] = values
         context.SetDiscreteState(self._discrete_index, all_values)
 
@@ -184,7 +195,7 @@ class TrackingLaw(LeafSystem):
 
     def _state_list(self, context: Context) -> list:
         if self._period > 0:
-            return context.get_discrete_state(self._discrete_index).get_value()[: self._m].tolist()
+            return context.get_discrete_state(self._discrete_index).CopyToVector()[: self._m].tolist()
         return context.get_continuous_state_vector().CopyToVector().tolist()
 
     def _CalcTerms(self, context: Context, value: AbstractValue) -> None:
@@ -209,7 +220,7 @@ class TrackingLaw(LeafSystem):
     def _InitializeSampled(self, context: Context, state: State) -> EventStatus:
         terms = self._terms.Eval(context)
         values = state.get_mutable_discrete_state(self._discrete_index)
-        all_values = values.get_value().copy()
+        all_values = values.CopyToVector()
         all_values[self._m: 2 * self._m] = self._derivative_from_terms(terms, context)
         extra = all_values[2 * self._m:]
         self._on_initialize(terms, extra)
@@ -226,7 +237,7 @@ class TrackingLaw(LeafSystem):
         m, half_period = self._m, 0.5 * self._period
         terms = self._terms.Eval(context)
         f = self._derivative_from_terms(terms, context)
-        values = context.get_discrete_state(self._discrete_index).get_value()
+        values = context.get_discrete_state(self._discrete_index).CopyToVector()
         x, f_previous = values[:m].tolist(), values[m: 2 * m].tolist()
         x_new = self._clamp([x[i] + half_period * (f[i] + f_previous[i]) for i in range(m)])
         extra = values[2 * m:].copy()
@@ -236,3 +247,19 @@ class TrackingLaw(LeafSystem):
         state.get_mutable_discrete_state(self._u_index).SetFromVector(
             self._control_after_update(x_new, terms))
         return EventStatus.Succeeded()
+
+
+@TemplateClass.define("TrackingLaw_", param_list=[(T,) for T in SCALARS])
+def TrackingLaw_(param):
+    """``TrackingLaw`` for the scalar type ``T`` of ``SCALARS``."""
+    T, = param
+
+    class TrackingLaw(_TrackingLaw, LeafSystem_[T]):
+        __doc__ = _TrackingLaw.__doc__
+        _scalar = T
+        _math = math_for(T)
+
+    return TrackingLaw
+
+
+TrackingLaw = TrackingLaw_[float]

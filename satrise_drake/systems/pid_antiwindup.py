@@ -4,9 +4,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, Context
+from pydrake.systems.scalar_conversion import TemplateSystem
 
-from satrise_drake.systems.law import TrackingLaw
+from satrise_drake.systems.law import TrackingLaw_
 from satrise_drake.systems.per_joint import per_joint_arrays, positive_limits
+from satrise_drake.systems.scalars import SCALARS
 
 PID_GAIN_NAMES = ("kp", "ki", "kd")
 
@@ -46,7 +48,7 @@ class PidTerms:
         self.e1, self.tau_c, self.inputs = e1, tau_c, inputs
 
 
-class PidAntiWindupController(TrackingLaw):
+class _PidAntiWindup:
     """Per-joint PID on e1 with conditional-integration ("integral clamping") anti-windup.
 
     .. pydrake_system::
@@ -73,7 +75,8 @@ class PidAntiWindupController(TrackingLaw):
         period: 0 for continuous time, else the sampling period [s].
     """
 
-    def __init__(self, gains: PidGains, torque_limits, *, period: float = 0.0):
+    def _construct(self, gains: PidGains, torque_limits, *, period: float = 0.0,
+                   converter=None):
         if not isinstance(gains, PidGains):
             raise TypeError(f"gains must be PidGains; got {type(gains).__name__}")
         g = gains.arrays()
@@ -83,7 +86,8 @@ class PidAntiWindupController(TrackingLaw):
         self._limits = limits
         self._kp_list, self._ki_list, self._kd_list = (g[k].tolist() for k in PID_GAIN_NAMES)
         self._limit_list = limits.tolist()
-        TrackingLaw.__init__(self, n, np.zeros(n), period=period)
+        TrackingLaw_[self._scalar].__init__(self, n, np.zeros(n), period=period,
+                                            converter=converter)
         self._integral = self.DeclareVectorOutputPort(
             "integral", n, self._CalcIntegral, prerequisites_of_calc={self.all_state_ticket()})
 
@@ -121,3 +125,21 @@ class PidAntiWindupController(TrackingLaw):
 
     def _CalcIntegral(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self.law_state(context))
+
+
+@TemplateSystem.define("PidAntiWindupController_", T_list=SCALARS)
+def PidAntiWindupController_(T):
+    """``PidAntiWindupController`` for the scalar type ``T`` of ``SCALARS``."""
+
+    class PidAntiWindupController(_PidAntiWindup, TrackingLaw_[T]):
+        __doc__ = _PidAntiWindup.__doc__
+        _construct = _PidAntiWindup._construct
+
+        def _construct_copy(self, other, converter=None):
+            _PidAntiWindup._construct(self, other._gains, other._limits, period=other._period,
+                                      converter=converter)
+
+    return PidAntiWindupController
+
+
+PidAntiWindupController = PidAntiWindupController_[None]

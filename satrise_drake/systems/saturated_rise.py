@@ -13,13 +13,15 @@ from pydrake.systems.framework import (
     Context,
     EventStatus,
     State,
-    UnrestrictedUpdateEvent,
+    UnrestrictedUpdateEvent_,
     WitnessFunctionDirection,
 )
+from pydrake.systems.scalar_conversion import TemplateSystem
 
 from satrise_drake.systems.box import project_derivative
 from satrise_drake.systems.gains import SaturatedRiseGains, StateProjection
-from satrise_drake.systems.law import TrackingLaw
+from satrise_drake.systems.law import TrackingLaw_
+from satrise_drake.systems.scalars import SCALARS
 
 SIGN_MODES = ("witness", "plain")
 
@@ -66,7 +68,7 @@ class RiseTerms:
         self.inputs = inputs    # (estimated_state, desired_state, extra) they came from
 
 
-class SaturatedRiseController(TrackingLaw):
+class _SaturatedRise:
     r"""The saturated RISE tracking law, eqs. (5)-(8), (11), (12).
 
     .. pydrake_system::
@@ -112,11 +114,14 @@ class SaturatedRiseController(TrackingLaw):
         initial_e_f: e_f(0), default 0 (section VI).
         initial_v: v(0), default 0, so that u(0) = 0 (section VI).
         period: 0 for continuous time, else the sampling period [s].
+
+    ``SaturatedRiseController_[AutoDiffXd]`` is the same law on ``AutoDiffXd`` (Drake's
+    scalar conversion makes it, e.g. ``ToAutoDiffXd`` of a diagram holding the law).
     """
 
     _CONTROL_READS_INPUTS = False
 
-    def __init__(
+    def _construct(
         self,
         gains: SaturatedRiseGains,
         *,
@@ -125,6 +130,7 @@ class SaturatedRiseController(TrackingLaw):
         initial_e_f=None,
         initial_v=None,
         period: float = 0.0,
+        converter=None,
     ):
         if not isinstance(gains, SaturatedRiseGains):
             raise TypeError(f"gains must be SaturatedRiseGains; got {type(gains).__name__}")
@@ -144,10 +150,12 @@ class SaturatedRiseController(TrackingLaw):
         self._upper = [math.tanh(b) for b in bounds] if self._tanh_coordinates else bounds
         self._lower = [-b for b in self._upper]
         self._inner = min(self._upper)  # |x_k| < this for every k: inside the box
+        self._initial = (initial_e_f, initial_v)
         x0 = self._to_state(initial_filter_vector("initial_e_f", initial_e_f, n),
                             initial_filter_vector("initial_v", initial_v, n))
-        TrackingLaw.__init__(self, n, x0, period=period,
-                             extra_discrete=(("sign", np.ones(n)), ("count", np.zeros(n))))
+        TrackingLaw_[self._scalar].__init__(
+            self, n, x0, period=period,
+            extra_discrete=(("sign", np.ones(n)), ("count", np.zeros(n))), converter=converter)
         self._sign_slice = self._extra_layout["sign"]
         self._count_slice = self._extra_layout["count"]
         self._held_sign = sign_mode == "witness" and not self.is_sampled
@@ -164,7 +172,8 @@ class SaturatedRiseController(TrackingLaw):
                         f"e2[{i}] crosses zero",
                         WitnessFunctionDirection.kCrossesZero,
                         functools.partial(self._CalcE2Witness, i),
-                        UnrestrictedUpdateEvent(functools.partial(self._OnSignSwitch, i))))
+                        UnrestrictedUpdateEvent_[self._scalar](
+                            functools.partial(self._OnSignSwitch, i))))
             else:
                 self.DeclarePerStepUnrestrictedUpdateEvent(self._TrackSign)
 
@@ -225,11 +234,14 @@ class SaturatedRiseController(TrackingLaw):
 
     def _saturated(self, clamped: list) -> list:
         """``[Tanh(e_f), Tanh(v)]`` from the clamped integrator state."""
-        return clamped if self._tanh_coordinates else [math.tanh(value) for value in clamped]
+        if self._tanh_coordinates:
+            return clamped
+        tanh = self._math.tanh
+        return [tanh(value) for value in clamped]
 
     def _calc_terms(self, x: list, estimated: list, desired: list, extra: dict) -> RiseTerms:
         """e1, eq. (5), and e2, eq. (6), with the saturated filter states."""
-        n, alpha1, tanh = self._n, self._alpha1, math.tanh
+        n, alpha1, tanh = self._n, self._alpha1, self._math.tanh
         s = self._saturated(self._clamp(x))
         e1 = [desired[i] - estimated[i] for i in range(n)]
         tanh_e1 = [tanh(value) for value in e1]
@@ -258,13 +270,13 @@ class SaturatedRiseController(TrackingLaw):
         """The filter (8) and the RISE integrator (12), projected onto the state box."""
         n = self._n
         if self._held_sign:
-            sign = context.get_discrete_state(self._discrete_index).get_value()[
+            sign = context.get_discrete_state(self._discrete_index).CopyToVector()[
                 self._sign_slice].tolist()
         else:
             sign = [1.0 if e > 0.0 else (-1.0 if e < 0.0 else 0.0) for e in terms.e2]
         alpha1, alpha2, alpha3 = self._alpha1, self._alpha2, self._alpha3
         gamma1, gamma2, beta = self._gamma1, self._gamma2, self._beta
-        lower, upper, tanh = self._lower, self._upper, math.tanh
+        lower, upper, tanh = self._lower, self._upper, self._math.tanh
         e2, tanh_e1, s, x = terms.e2, terms.tanh_e1, terms.s, terms.x
         xdot = [0.0] * (2 * n)
         for i in range(n):
@@ -278,8 +290,9 @@ class SaturatedRiseController(TrackingLaw):
         if not self._tanh_coordinates:
             # The Cosh^2 factor at the clamped state: a step that overshot the box must not
             # overflow. Unbounded (the literal law) it does overflow: that is its point.
+            cosh_of = self._math.cosh
             for k, c in enumerate(self._clamp(x)):
-                cosh = math.cosh(c) if abs(c) < _COSH_LIMIT else math.inf
+                cosh = cosh_of(c) if abs(c) < _COSH_LIMIT else math.inf
                 xdot[k] = cosh * cosh * xdot[k]
         return project_derivative(x, xdot, lower, upper)
 
@@ -303,7 +316,7 @@ class SaturatedRiseController(TrackingLaw):
 
     def _InitializeSignMode(self, context: Context, state: State) -> EventStatus:
         values = state.get_mutable_discrete_state(self._discrete_index)
-        all_values = values.get_value().copy()
+        all_values = values.CopyToVector()
         all_values[self._sign_slice] = self._signs_from(self._terms.Eval(context).e2,
                                                         [1.0] * self._n)
         all_values[self._count_slice] = 0.0
@@ -345,7 +358,7 @@ class SaturatedRiseController(TrackingLaw):
     def _TrackSign(self, context: Context, state: State) -> EventStatus:
         """Plain form, once per step: count the sign changes of e2 (nothing to do, and so
         nothing for the Simulator to copy back, when none changed)."""
-        values = context.get_discrete_state(self._discrete_index).get_value()
+        values = context.get_discrete_state(self._discrete_index).CopyToVector()
         sign = values[self._sign_slice].tolist()
         count = values[self._count_slice].tolist()
         if not self._count_changes(self._terms.Eval(context).e2, sign, count):
@@ -363,3 +376,23 @@ class SaturatedRiseController(TrackingLaw):
         if self._count_changes(terms.e2, sign, count):
             extra[:n] = sign
             extra[n:] = count
+
+
+@TemplateSystem.define("SaturatedRiseController_", T_list=SCALARS)
+def SaturatedRiseController_(T):
+    """``SaturatedRiseController`` for the scalar type ``T`` of ``SCALARS``."""
+
+    class SaturatedRiseController(_SaturatedRise, TrackingLaw_[T]):
+        __doc__ = _SaturatedRise.__doc__
+        _construct = _SaturatedRise._construct
+
+        def _construct_copy(self, other, converter=None):
+            _SaturatedRise._construct(
+                self, other._gains, projection=other._projection, sign_mode=other._sign_mode,
+                initial_e_f=other._initial[0], initial_v=other._initial[1],
+                period=other._period, converter=converter)
+
+    return SaturatedRiseController
+
+
+SaturatedRiseController = SaturatedRiseController_[None]

@@ -17,13 +17,15 @@ from pydrake.systems.framework import (
     Diagram,
     DiagramBuilder,
     EventStatus,
-    LeafSystem,
+    LeafSystem_,
     State,
 )
 from pydrake.systems.primitives import Adder, Demultiplexer, LinearSystem, MatrixGain, Multiplexer
+from pydrake.systems.scalar_conversion import TemplateSystem
 
 from satrise_drake.systems.expressions import expression_system
 from satrise_drake.systems.per_joint import check_num_joints
+from satrise_drake.systems.scalars import SCALARS
 
 
 class _StateSignal:
@@ -130,29 +132,43 @@ class PositionNoise(_StateSignal, Diagram):
         return self._noise.draw(t)
 
 
-class _NoiseSource(LeafSystem):
-    """``[std * w_k, 0]`` with ``w_k`` standard normal, ``k = floor(t / period)``."""
+@TemplateSystem.define("_NoiseSource_", T_list=SCALARS)
+def _NoiseSource_(T):
+    class _NoiseSource(LeafSystem_[T]):
+        """``[std * w_k, 0]`` with ``w_k`` standard normal, ``k = floor(t / period)``."""
 
-    def __init__(self, std: np.ndarray, period: float, seed: int):
-        LeafSystem.__init__(self)
-        self._std, self._period, self._seed = std, period, seed
-        self._n = std.size
-        # The last block of draws: a memo of the pure function (seed, k) -> w_k, not state.
-        self._block_index, self._block = -1, None
-        self.DeclareVectorOutputPort("noise", 2 * self._n, self._CalcNoise,
-                                     prerequisites_of_calc={self.time_ticket()})
+        def _construct(self, std: np.ndarray, period: float, seed: int, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self._std, self._period, self._seed = std, period, seed
+            self._n = std.size
+            # The last block of draws: a memo of the pure function (seed, k) -> w_k, not state.
+            self._block_index, self._block = -1, None
+            self.DeclareVectorOutputPort("noise", 2 * self._n, self._CalcNoise,
+                                         prerequisites_of_calc={self.time_ticket()})
 
-    def draw(self, t: float) -> np.ndarray:
-        k = int(np.floor(t / self._period + 1e-9))
-        block, offset = divmod(k, PositionNoise.BLOCK)
-        if block != self._block_index:
-            self._block = self._std * np.random.default_rng(
-                [self._seed, block]).standard_normal((PositionNoise.BLOCK, self._n))
-            self._block_index = block
-        return self._block[offset].copy()
+        def _construct_copy(self, other, converter=None):
+            _NoiseSource._construct(self, other._std, other._period, other._seed,
+                                    converter=converter)
 
-    def _CalcNoise(self, context: Context, output: BasicVector) -> None:
-        output.SetFromVector(np.concatenate([self.draw(context.get_time()), np.zeros(self._n)]))
+        def draw(self, t: float) -> np.ndarray:
+            k = int(np.floor(t / self._period + 1e-9))
+            block, offset = divmod(k, PositionNoise.BLOCK)
+            if block != self._block_index:
+                self._block = self._std * np.random.default_rng(
+                    [self._seed, block]).standard_normal((PositionNoise.BLOCK, self._n))
+                self._block_index = block
+            return self._block[offset].copy()
+
+        def _CalcNoise(self, context: Context, output: BasicVector) -> None:
+            t = context.get_time()
+            if T is not float:
+                t = t.value()  # the draw is a function of the time's value only
+            output.SetFromVector(np.concatenate([self.draw(t), np.zeros(self._n)]))
+
+    return _NoiseSource
+
+
+_NoiseSource = _NoiseSource_[None]
 
 
 def butterworth_coefficients(cutoff_hz: float, damping: float, period: float):
@@ -243,25 +259,37 @@ class BackwardDifferenceVelocity(_StateSignal, Diagram):
         builder.BuildInto(self)
 
 
-class _LastSample(LeafSystem):
-    """The input as read at the last sample ``t_k = k T``: ``q_{k-1}`` until the update at
-    ``t_k`` (which the other systems sampled at ``t_k`` read before it), starting at the
-    first reading."""
+@TemplateSystem.define("_LastSample_", T_list=SCALARS)
+def _LastSample_(T):
+    class _LastSample(LeafSystem_[T]):
+        """The input as read at the last sample ``t_k = k T``: ``q_{k-1}`` until the update
+        at ``t_k`` (which the other systems sampled at ``t_k`` read before it), starting at
+        the first reading."""
 
-    def __init__(self, size: int, period: float):
-        LeafSystem.__init__(self)
-        self._input = self.DeclareVectorInputPort("value", size)
-        self._stored = self.DeclareDiscreteState(size)
-        self.DeclareInitializationDiscreteUpdateEvent(self._Store)
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._Store)
-        self.DeclareStateOutputPort("last_sample", self._stored)
+        def _construct(self, size: int, period: float, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self._size, self._period = size, period
+            self._input = self.DeclareVectorInputPort("value", size)
+            self._stored = self.DeclareDiscreteState(size)
+            self.DeclareInitializationDiscreteUpdateEvent(self._Store)
+            self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._Store)
+            self.DeclareStateOutputPort("last_sample", self._stored)
 
-    def _Store(self, context: Context, discrete_state) -> EventStatus:
-        discrete_state.get_mutable_vector(self._stored).SetFromVector(self._input.Eval(context))
-        return EventStatus.Succeeded()
+        def _construct_copy(self, other, converter=None):
+            _LastSample._construct(self, other._size, other._period, converter=converter)
+
+        def _Store(self, context, discrete_state) -> EventStatus:
+            discrete_state.get_mutable_vector(self._stored).SetFromVector(
+                self._input.Eval(context))
+            return EventStatus.Succeeded()
+
+    return _LastSample
 
 
-class PositionFreeze(_StateSignal, LeafSystem):
+_LastSample = _LastSample_[None]
+
+
+class _PositionFreeze(_StateSignal):
     """A sensor fault: the positions stay at their last value during ``[start, start + D)``.
 
     .. pydrake_system::
@@ -283,9 +311,11 @@ class PositionFreeze(_StateSignal, LeafSystem):
         period: how often the last good reading is stored [s].
     """
 
-    def __init__(self, num_joints: int, start_s: float, duration_s: float, period: float):
-        LeafSystem.__init__(self)
+    def _construct(self, num_joints: int, start_s: float, duration_s: float, period: float,
+                   converter=None):
+        LeafSystem_[self._scalar].__init__(self, converter)
         num_joints = check_num_joints(num_joints)
+        self._arguments = (num_joints, start_s, duration_s, period)
         if not (np.isfinite(start_s) and start_s >= 0 and duration_s > 0 and period > 0):
             raise ValueError("sensor fault needs start_s >= 0, duration_s > 0 and period > 0")
         self._n = num_joints
@@ -296,7 +326,7 @@ class PositionFreeze(_StateSignal, LeafSystem):
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._Store)
         self.DeclareVectorOutputPort("state", 2 * num_joints, self._CalcOutput)
 
-    def faulty(self, t: float) -> bool:
+    def faulty(self, t) -> bool:
         return self._start <= t < self._end
 
     def _Store(self, context: Context, state: State) -> EventStatus:
@@ -308,5 +338,23 @@ class PositionFreeze(_StateSignal, LeafSystem):
     def _CalcOutput(self, context: Context, output: BasicVector) -> None:
         x = self._input.Eval(context).copy()
         if self.faulty(context.get_time()):
-            x[: self._n] = context.get_discrete_state(self._last).get_value()
+            x[: self._n] = context.get_discrete_state(self._last).CopyToVector()
         output.SetFromVector(x)
+
+
+@TemplateSystem.define("PositionFreeze_", T_list=SCALARS)
+def PositionFreeze_(T):
+    """``PositionFreeze`` for the scalar type ``T`` of ``SCALARS``."""
+
+    class PositionFreeze(_PositionFreeze, LeafSystem_[T]):
+        __doc__ = _PositionFreeze.__doc__
+        _scalar = T
+        _construct = _PositionFreeze._construct
+
+        def _construct_copy(self, other, converter=None):
+            _PositionFreeze._construct(self, *other._arguments, converter=converter)
+
+    return PositionFreeze
+
+
+PositionFreeze = PositionFreeze_[None]
