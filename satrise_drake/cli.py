@@ -13,6 +13,7 @@ import threading
 from satrise_drake.assembly.controllers import controller_names, tunable_controllers
 from satrise_drake.assembly.gain_space import SPEEDS
 from satrise_drake.assembly.limits import LIMITS, Limits, check_runs
+from satrise_drake.assembly.loop import BREAK_POINTS
 from satrise_drake.assembly.scenario import DEFAULT_SCENARIO, load_scenario, shipped_scenarios
 from satrise_drake.outputs.files import check_output_file, check_output_path, output_lock
 from satrise_drake.studies.tune import SAMPLERS
@@ -217,6 +218,26 @@ def _parser() -> argparse.ArgumentParser:
                      help="witness switch resolution for these runs [s] (default 1e-3: enough "
                           "to classify, README 'Studies')")
     cluster_options(reg)
+
+    mar = commands.add_parser(
+        "margins", help="loop margins of a scenario, linearised from its Drake diagram")
+    mar.add_argument("--scenario", default=DEFAULT_SCENARIO, metavar="NAME_OR_FILE",
+                     help=f"shipped scenario name or YAML file (default {DEFAULT_SCENARIO})")
+    mar.add_argument("--controller", default="saturated-rise", choices=controller_names(),
+                     help="controller name (default saturated-rise)")
+    mar.add_argument("--gains", metavar="FILE",
+                     help="a gains file (as `tune` writes) applied to the scenario")
+    mar.add_argument("--break-at", choices=BREAK_POINTS, default="torque",
+                     help="where the loop is broken: the plant's torque input (default), "
+                          "the controller's output (before M_hat(q)) or the measured state")
+    mar.add_argument("--points", type=_positive_int, default=12,
+                     help="operating points over one period of the desired trajectory "
+                          "(default 12)")
+    mar.add_argument("--without-friction", action="store_true",
+                     help="linearise the arm without its friction (the paper's analysis)")
+    mar.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    mar.add_argument("--quiet", action="store_true", help="no progress bar")
+    max_duration(mar)
 
     commands.add_parser("scenarios", help="list the shipped scenarios")
     return parser
@@ -449,9 +470,40 @@ def _scenarios(args) -> int:
     return 0
 
 
+def _margins(args) -> int:
+    from satrise_drake.outputs.margins import write_margins
+    from satrise_drake.runs.margins import require_control, scenario_margins
+
+    require_control()
+    out = check_output_path(args.out)
+    scenario = _scenario_with_gains(args.scenario, args.gains)
+    if args.points > 1000:
+        raise ValueError(f"--points {args.points} is above the limit of 1000")
+    progress = None if args.quiet else RunCounter("operating points")
+    with output_lock(out):
+        result = scenario_margins(scenario, args.controller, break_at=args.break_at,
+                                  points=args.points, without_friction=args.without_friction,
+                                  progress=progress)
+        write_margins(result, out)
+    for row in result.summary():
+        pm, wc = row["phase_margin_deg"], row["crossover_rad_s"]
+        line = (f"{row['channel']}: phase margin {pm['median']:.1f} deg (worst "
+                f"{pm['worst']:.1f}) at {wc['median']:.1f} rad/s")
+        if "delay_phase_deg" in row:
+            line += (f"; continuous {row['continuous_phase_margin_deg']:.1f} deg at "
+                     f"{row['continuous_crossover_rad_s']:.1f} rad/s: the sampled chain costs "
+                     f"{row['delay_phase_deg']:.1f} deg there, a delay of "
+                     f"{row['delay_ms']:.2f} ms")
+        print(line)
+    unstable = len(result.stable) - sum(result.stable)
+    print(f"{PROG}: linearised at {len(result.times)} points ({unstable} unstable); wrote "
+          f"{out}", file=sys.stderr)
+    return 0
+
+
 COMMANDS = {"simulate": _simulate, "compare": _compare, "screenshot": _screenshot,
             "robustness": _robustness, "sweep": _sweep, "tune": _tune, "region": _region,
-            "scenarios": _scenarios}
+            "margins": _margins, "scenarios": _scenarios}
 
 
 def _terminate(signum, frame):

@@ -40,8 +40,14 @@ class Experiment:
         return controller_spec(self.controller_name)
 
 
-def build_experiment(scenario: Scenario, controller: str = "saturated-rise") -> Experiment:
-    """Builds the closed loop of ``scenario`` with the named (registered) controller."""
+def build_experiment(scenario: Scenario, controller: str = "saturated-rise", *,
+                     break_at: str | None = None, log: bool = True) -> Experiment:
+    """Builds the closed loop of ``scenario`` with the named (registered) controller.
+
+    ``break_at`` (``"torque"`` or ``"state"``) builds the same diagram with the loop broken
+    there (``add_tracking_loop``); ``log=False`` leaves the loggers out. Either way the
+    diagram's state is laid out as the closed loop's, so a Context of one sets the other.
+    """
     validate_scenario(scenario)
     spec = controller_spec(controller)
     builder = DiagramBuilder()
@@ -69,7 +75,8 @@ def build_experiment(scenario: Scenario, controller: str = "saturated-rise") -> 
         disturbance=make_disturbance(scenario),
         actuator_limits=list(scenario.actuator_limits_nm),
         inertia_scale=scenario.controller_inertia_scale,
-        log_period_s=scenario.simulation.log_period_s,
+        log_period_s=scenario.simulation.log_period_s if log else None,
+        break_at=break_at,
     )
     return Experiment(scenario, controller, builder.Build(), loop)
 

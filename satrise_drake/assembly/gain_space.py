@@ -3,8 +3,9 @@
 "Each controller was tuned to achieve the best possible performance, given the saturation
 bounds." In an ideal simulation any baseline improves with more gain without end, so gains
 are searched at equal loop speed: each joint's linearised closed loop may be no faster than
-the saturated RISE law's with the paper's gains (the largest |pole| of
-``linearized_error_poles``), or, with ``speed="hardware"``, than half the 1 kHz rate.
+the saturated RISE law's with the paper's gains (the largest |pole| of its loop, linearised
+from the scenario's Drake diagram by ``joint_poles``), or, with ``speed="hardware"``, than
+half the 1 kHz rate.
 
 - PID, per joint: ``m s^3 + kd s^2 + kp s + ki = m (s + w1)(s^2 + 2 zeta w2 s + w2^2)``,
   ``x = log(w1 / w_max, w2 / w_max, zeta)``;
@@ -25,9 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from satrise_drake.assembly.arm import load_arm
+from satrise_drake.assembly.linearization import joint_poles
 from satrise_drake.assembly.scenario import Scenario
 from satrise_drake.systems.adaptive_bounded import AdaptiveGains, feedback_amplitude_available
-from satrise_drake.systems.gain_conditions import linearized_error_poles
 from satrise_drake.systems.pid_antiwindup import PidGains
 from satrise_drake.systems.trajectory import DesiredTrajectory
 
@@ -50,8 +51,7 @@ def effective_inertia(scenario: Scenario) -> np.ndarray:
 def loop_speed_bound(scenario: Scenario, speed: str = "rise") -> np.ndarray:
     """Per joint, the fastest closed loop a baseline may have [rad/s]."""
     if speed == "rise":
-        return np.array([np.abs(p).max()
-                         for p in linearized_error_poles(scenario.saturated_rise.gains)])
+        return np.array([np.abs(p).max() for p in joint_poles(scenario, "saturated-rise")])
     if speed == "hardware":
         return np.full(len(scenario.initial_position_deg), HARDWARE_SPEED_RAD_S)
     raise ValueError(f"speed must be one of {', '.join(SPEEDS)}; got {speed!r}")

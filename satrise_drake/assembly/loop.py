@@ -11,6 +11,7 @@ from pydrake.systems.primitives import (
     Adder,
     LogVectorOutput,
     MatrixGain,
+    PassThrough,
     Saturation,
     VectorLogSink,
     ZeroOrderHold,
@@ -39,6 +40,20 @@ class TrackingLoop:
     # Recorded signals by name: "state", "desired_state", "control", "torque" and every
     # other output of the controller under its port name ("signals", "theta_hat", ...).
     loggers: dict[str, VectorLogSink] = field(default_factory=dict)
+    # Where the loop is broken (``BREAK_POINTS``), or None for the closed loop.
+    broken_at: str | None = None
+
+    @property
+    def num_joints(self) -> int:
+        return self.plant.num_velocities()
+
+
+# Where ``add_tracking_loop`` can break the loop: the plant's torque input (the loop input is
+# the actuation, the loop output the Saturation's torque), the controller's output (the loop
+# input feeds what follows the law: the inertia shaping, the hold, the Saturation; the loop
+# output is the law's ``control``) or the measured state (the loop input feeds the sensors
+# and the controller, the loop output is the plant's state).
+BREAK_POINTS = ("torque", "control", "state")
 
 
 def add_tracking_loop(
@@ -57,6 +72,7 @@ def add_tracking_loop(
     actuator_limits=None,
     inertia_scale: float = 1.0,
     log_period_s: float | None = 1e-3,
+    break_at: str | None = None,
 ) -> TrackingLoop:
     """Adds the tracking loop around ``plant`` (already in ``builder``) and connects it.
 
@@ -95,6 +111,10 @@ def add_tracking_loop(
             ``torque_limits`` (the limits the controllers were designed for).
         inertia_scale: model mismatch, ``M_hat = inertia_scale * M`` in ``InertiaShaping``.
         log_period_s: sample period of the loggers; None adds no loggers.
+        break_at: None for the closed loop; ``"torque"``, ``"control"`` or ``"state"``
+            (``BREAK_POINTS``) for the loop broken there, with the diagram input ``loop_input`` and output
+            ``loop_output`` on either side of the break (for linearisation: the loop closed
+            is ``loop_input = loop_output``). The friction always sees the true state.
 
     Returns:
         A ``TrackingLoop`` with every system added.
@@ -107,10 +127,15 @@ def add_tracking_loop(
         raise ValueError(f"controller is sized for {controller.get_input_port(0).size() // 2} "
                          f"joints, the plant has {n}")
 
+    if break_at is not None and break_at not in BREAK_POINTS:
+        raise ValueError(f"break_at must be one of {', '.join(BREAK_POINTS)}; got {break_at!r}")
     builder.AddSystem(trajectory)
     builder.AddSystem(controller)
     state = plant.get_state_output_port()
     measured = state
+    if break_at == "state":
+        measured = _loop_input(builder, 2 * n)
+        builder.ExportOutput(state, "loop_output")
     for sensor in sensors:
         builder.AddSystem(sensor)
         builder.Connect(measured, sensor.get_state_input_port())
@@ -124,6 +149,9 @@ def add_tracking_loop(
 
     shaping = None
     torque = controller.GetOutputPort("control")
+    if break_at == "control":
+        builder.ExportOutput(torque, "loop_output")
+        torque = _loop_input(builder, n)
     if control_is_acceleration:
         shaping = builder.AddSystem(InertiaShaping(controller_plant or plant, inertia_scale))
         builder.Connect(measured, shaping.get_estimated_state_input_port())
@@ -140,8 +168,11 @@ def add_tracking_loop(
                 else positive_limits("actuator_limits", actuator_limits, n))
     saturation = builder.AddSystem(Saturation(-actuator, actuator))
     builder.Connect(torque, saturation.get_input_port())
-    builder.Connect(_to_actuation(builder, plant, saturation.get_output_port()),
-                    plant.get_actuation_input_port())
+    plant_torque = saturation.get_output_port()
+    if break_at == "torque":
+        builder.ExportOutput(plant_torque, "loop_output")
+        plant_torque = _loop_input(builder, n)
+    builder.Connect(_to_actuation(builder, plant, plant_torque), plant.get_actuation_input_port())
 
     forces = []
     if friction is not None:
@@ -161,7 +192,7 @@ def add_tracking_loop(
 
     loop = TrackingLoop(plant=plant, trajectory=trajectory, controller=controller,
                         saturation=saturation, inertia_shaping=shaping, friction=friction,
-                        sensors=list(sensors), torque_hold=hold)
+                        sensors=list(sensors), torque_hold=hold, broken_at=break_at)
     if log_period_s is not None:
         ports = {
             "state": state,
@@ -179,6 +210,14 @@ def add_tracking_loop(
             logger.set_name(f"log_{name}")
             loop.loggers[name] = logger
     return loop
+
+
+def _loop_input(builder, size: int):
+    """The diagram input ``loop_input`` (a ``PassThrough``), as an output port to connect."""
+    tap = builder.AddSystem(PassThrough(size))
+    tap.set_name("loop_input")
+    builder.ExportInput(tap.get_input_port(), "loop_input")
+    return tap.get_output_port()
 
 
 def _to_actuation(builder, plant, generalized_force_port):

@@ -1,0 +1,318 @@
+"""Loop margins of a scenario from its Drake diagram: will these gains survive this sensor
+chain?
+
+The scenario runs (closed loop) to its steady state; at ``points`` times spread over one
+period of the desired trajectory its Context is copied into the same diagram with the loop
+broken (at the plant's torque input, at the law's output, or at the measured state) and
+linearised there
+(``assembly.linearization``; sampled loops as the exact map of one control period). At each
+point and for each channel of the break, the return ratio ``L_i`` (the other channels
+closed) gives the gain crossover and phase margin and the gain margins, found on the
+frequency response and refined by bisection. For a sampled scenario the same is done for
+its continuous counterpart (no control period, no sensors), and the phase the sampled chain
+costs at the crossover is reported (``delay_phase_deg``), with the delay it amounts to.
+
+The encoder's rounding and the position noise are left out of the linear loop (they are
+disturbances, not dynamics: the rounding's derivative is zero almost everywhere), as is a
+sensor fault; ``without_friction`` also removes the arm's friction (the paper's analysis,
+and the closed form of ``linearized_error_poles``).
+
+Frequency responses are evaluated with python-control (``pip install
+'satrise-drake[analysis]'``), whose ``StateSpace`` objects ``MarginsResult.loop`` returns.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from satrise_drake.assembly.experiment import build_experiment
+from satrise_drake.assembly.linearization import LinearModel, linearize
+from satrise_drake.assembly.loop import BREAK_POINTS
+from satrise_drake.assembly.scenario import Scenario, apply_overrides, validate_scenario
+from satrise_drake.runs.simulate import make_simulator
+
+
+def require_control():
+    """python-control, or a one-line ValueError saying how to install it."""
+    try:
+        import control
+    except ImportError:
+        raise ValueError("the margins need python-control: "
+                         "pip install 'satrise-drake[analysis]'") from None
+    return control
+
+
+@dataclass
+class Margins:
+    """The margins of one return ratio ``L`` (negative feedback, ``1 + L = 0``)."""
+
+    # Gain crossover |L| = 1 with the smallest phase margin [rad/s] (nan: none).
+    crossover_rad_s: float
+    # 180 deg + angle L there, in (-180, 180] [deg] (inf: no crossover).
+    phase_margin_deg: float
+    # How much more gain the loop takes before a phase crossover reaches -1 [dB] (inf: none).
+    gain_margin_up_db: float
+    # How much less gain it takes (a conditionally stable loop) [dB, <= 0] (-inf: none).
+    gain_margin_down_db: float
+
+
+def _response(model_abcd, period: float, omega: np.ndarray) -> np.ndarray:
+    """``L`` at ``s = j w`` (or ``z = exp(j w T)``), by python-control."""
+    control = require_control()
+    a, b, c, d = model_abcd
+    system = control.ss(a, b, c, d, max(0, period))
+    return np.asarray(system(np.exp(1j * omega * period) if period > 0 else 1j * omega)).reshape(-1)
+
+
+def frequency_grid(period: float, count: int = 1500) -> np.ndarray:
+    """Frequencies [rad/s] from 0.01 rad/s to 1e4 rad/s, or (sampled) to 0.999 of Nyquist."""
+    top = 0.999 * math.pi / period if period > 0 else 1e4
+    return np.logspace(-2, math.log10(top), count)
+
+
+def margins_of(model_abcd, period: float, omega: np.ndarray | None = None) -> Margins:
+    """The margins of the return ratio ``(A, B, C, D)`` (``LinearModel.loop_at``)."""
+    omega = frequency_grid(period) if omega is None else omega
+
+    def value(w):
+        return _response(model_abcd, period, np.array([w]))[0]
+
+    response = _response(model_abcd, period, omega)
+    if not np.any(response):
+        # The loop does not pass through this channel (a sampled loop's measured velocity,
+        # which its estimator replaces): no crossover, infinite margins.
+        return Margins(math.nan, math.inf, math.inf, -math.inf)
+    with np.errstate(divide="ignore"):
+        log_gain = np.log(np.abs(response))
+    crossovers = [_bisect(lambda w: math.log(abs(value(w))), omega[k], omega[k + 1])
+                  for k in np.flatnonzero(np.sign(log_gain[:-1]) != np.sign(log_gain[1:]))]
+    # Phase crossovers: Im L changes sign where Re L < 0.
+    imag = response.imag
+    phase_crossings = [
+        _bisect(lambda w: value(w).imag, omega[k], omega[k + 1])
+        for k in np.flatnonzero(np.sign(imag[:-1]) != np.sign(imag[1:]))
+        if response.real[k] < 0 and response.real[k + 1] < 0]
+    phase_margins = [_wrap(180.0 + math.degrees(np.angle(value(w)))) for w in crossovers]
+    if phase_margins:
+        worst = int(np.argmin(np.abs(phase_margins)))
+        crossover, phase_margin = crossovers[worst], phase_margins[worst]
+    else:
+        crossover, phase_margin = math.nan, math.inf
+    gains_db = [-20.0 * math.log10(abs(value(w))) for w in phase_crossings]
+    up = [g for g in gains_db if g > 0]
+    down = [g for g in gains_db if g <= 0]
+    return Margins(crossover_rad_s=crossover, phase_margin_deg=phase_margin,
+                   gain_margin_up_db=min(up) if up else math.inf,
+                   gain_margin_down_db=max(down) if down else -math.inf)
+
+
+def _wrap(degrees: float) -> float:
+    """``degrees`` in (-180, 180]."""
+    wrapped = (degrees + 180.0) % 360.0 - 180.0
+    return 180.0 if wrapped == -180.0 else wrapped
+
+
+def _bisect(f, low: float, high: float, iterations: int = 60) -> float:
+    """A root of ``f`` between ``low`` and ``high`` (signs differ), in log frequency."""
+    f_low = f(low)
+    for _ in range(iterations):
+        middle = math.sqrt(low * high)
+        f_middle = f(middle)
+        if (f_middle < 0) == (f_low < 0):
+            low, f_low = middle, f_middle
+        else:
+            high = middle
+        if high / low - 1 < 1e-12:
+            break
+    return math.sqrt(low * high)
+
+
+def phase_at(model_abcd, period: float, omega: float) -> float:
+    """The angle of ``L`` at ``omega`` [deg]."""
+    return math.degrees(np.angle(_response(model_abcd, period, np.array([omega]))[0]))
+
+
+@dataclass
+class MarginsResult:
+    """Margins of a scenario's loop at its operating points."""
+
+    scenario: str
+    controller: str
+    break_at: str
+    # The control period [s]; 0 for a continuous loop.
+    period: float
+    # The channels of the break: "joint 1", ... (torque, control) or "q 1", ..., "qdot 1",
+    # ... (state).
+    channels: list[str]
+    # The operating points' times [s].
+    times: list[float]
+    # The linear loops there.
+    models: list[LinearModel] = field(repr=False)
+    # margins[point][channel].
+    margins: list[list[Margins]]
+    # Whether the linear loop, all channels closed, is stable at each point.
+    stable: list[bool]
+    without_friction: bool = False
+    # For a sampled loop: the same of its continuous counterpart, and per point and channel
+    # the phase the sampled chain costs at the counterpart's crossover [deg].
+    continuous: MarginsResult | None = None
+    delay_phase_deg: list[list[float]] | None = None
+
+    def loop(self, point: int, channel: int):
+        """The return ratio at one point and channel, a python-control ``StateSpace``."""
+        control = require_control()
+        model = self.models[point]
+        return control.ss(*model.loop_at(channel), model.period if model.sampled else 0)
+
+    def column(self, channel: int, name: str) -> np.ndarray:
+        """One ``Margins`` field of one channel over the points."""
+        return np.array([getattr(point[channel], name) for point in self.margins])
+
+    def summary(self) -> list[dict]:
+        """Per channel: worst and median phase margin, crossover (median, range), gain
+        margins (worst), and for a sampled loop the phase and delay the sampled chain costs
+        (medians) and the continuous counterpart's phase margin (median)."""
+        rows = []
+        for i, channel in enumerate(self.channels):
+            pm = self.column(i, "phase_margin_deg")
+            wc = self.column(i, "crossover_rad_s")
+            up = self.column(i, "gain_margin_up_db")
+            down = self.column(i, "gain_margin_down_db")
+            row = {
+                "channel": channel,
+                "phase_margin_deg": {"worst": float(pm[np.argmin(np.abs(pm))]),
+                                     "median": float(np.median(pm))},
+                "crossover_rad_s": {"median": float(np.nanmedian(wc)) if np.isfinite(wc).any()
+                                    else math.nan,
+                                    "min": float(np.nanmin(wc)) if np.isfinite(wc).any()
+                                    else math.nan,
+                                    "max": float(np.nanmax(wc)) if np.isfinite(wc).any()
+                                    else math.nan},
+                "gain_margin_up_db": {"worst": float(np.min(up))},
+                "gain_margin_down_db": {"worst": float(np.max(down))},
+            }
+            if self.continuous is not None and self.delay_phase_deg is not None:
+                phase = np.array([point[i] for point in self.delay_phase_deg])
+                counterpart_pm = self.continuous.column(i, "phase_margin_deg")
+                counterpart_wc = self.continuous.column(i, "crossover_rad_s")
+                row["delay_phase_deg"] = float(np.median(phase))
+                row["delay_ms"] = float(np.median(np.radians(phase) / counterpart_wc) * 1e3)
+                row["continuous_phase_margin_deg"] = float(np.median(counterpart_pm))
+                row["continuous_crossover_rad_s"] = float(np.median(counterpart_wc))
+            rows.append(row)
+        return rows
+
+
+def closed_loop_stable(model: LinearModel) -> bool:
+    """Whether no pole of the closed linear loop is unstable: every |z| <= 1 (sampled) or
+    Re s <= 0, to a rounding tolerance (integrators and held modes sit on the boundary)."""
+    poles = model.closed_loop_poles()
+    tolerance = 1e-9 * max(1.0, float(np.abs(poles).max()))
+    if model.sampled:
+        return bool(np.all(np.abs(poles) <= 1.0 + tolerance))
+    return bool(np.all(poles.real <= tolerance))
+
+
+def linear_scenario(scenario: Scenario, *, without_friction: bool = False) -> Scenario:
+    """``scenario`` as it is linearised: without the encoder's rounding, the noise and a
+    sensor fault (and, if asked, without friction)."""
+    overrides = {"sensors": {"encoder_counts_per_rev": 0.0, "position_noise_std_rad": 0.0},
+                 "sensor_fault": {"position_freeze_duration_s": 0.0}}
+    if without_friction:
+        n = len(scenario.initial_position_deg)
+        overrides["friction"] = {"stribeck_nm": [0.0] * n, "coulomb_nm": [0.0] * n,
+                                 "viscous_nm_s_per_rad": [0.0] * n}
+    return apply_overrides(scenario, overrides)
+
+
+def continuous_counterpart(scenario: Scenario) -> Scenario:
+    """``scenario`` with its controller continuous and no sensors."""
+    return apply_overrides(scenario, {
+        "control_period_s": 0.0,
+        "sensors": {"backward_difference_velocity": False, "velocity_filter_cutoff_hz": 0.0}})
+
+
+def operating_times(scenario: Scenario, points: int) -> list[float]:
+    """``points`` times over one period of the desired trajectory (its slowest joint's),
+    from the steady state's start, within the run; multiples of the control period."""
+    frequencies = [w for w in scenario.trajectory.frequency_rad_s if w > 0]
+    start = scenario.steady_state_from_s
+    span = 2 * math.pi / min(frequencies) if frequencies else scenario.duration_s - start
+    span = min(span, scenario.duration_s - start)
+    times = start + span * np.arange(points) / points
+    period = scenario.control_period_s
+    if period > 0:
+        times = np.round(times / period) * period
+    return sorted({float(t) for t in times})
+
+
+def scenario_margins(scenario: Scenario, controller: str = "saturated-rise", *,
+                     break_at: str = "torque", points: int = 12,
+                     without_friction: bool = False, counterpart: bool = True,
+                     progress=None) -> MarginsResult:
+    """The margins of ``scenario``'s loop with ``controller`` (see the module docstring).
+
+    Args:
+        break_at: ``"torque"`` (the plant's torque input), ``"control"`` (the law's
+            output, before the inertia shaping: the loop of the paper's analysis) or
+            ``"state"`` (the measured state).
+        points: operating points over one period of the desired trajectory.
+        without_friction: linearise the arm without its friction.
+        counterpart: for a sampled scenario, also its continuous counterpart.
+        progress: called with (points done, points) as the run advances.
+
+    Raises:
+        ValueError: one line, for a bad option or a loop that cannot be linearised.
+    """
+    require_control()
+    if break_at not in BREAK_POINTS:
+        raise ValueError(f"break_at must be one of {', '.join(BREAK_POINTS)}; got {break_at!r}")
+    if not (isinstance(points, int) and 1 <= points <= 1000):
+        raise ValueError(f"points must be a whole number from 1 to 1000; got {points!r}")
+    validate_scenario(scenario)
+    linear = linear_scenario(scenario, without_friction=without_friction)
+    result = _margins_along(linear, controller, break_at, points, progress)
+    result.without_friction = without_friction
+    if counterpart and linear.control_period_s > 0 and break_at != "state":
+        # (At the measured state the channels differ: a sampled loop reads no velocity.)
+        continuous = _margins_along(continuous_counterpart(linear), controller, break_at,
+                                    points, None)
+        continuous.without_friction = without_friction
+        result.continuous = continuous
+        result.delay_phase_deg = [
+            [_wrap(phase_at(c_model.loop_at(i), 0.0, c_margins[i].crossover_rad_s)
+                   - phase_at(s_model.loop_at(i), s_model.period, c_margins[i].crossover_rad_s))
+             for i in range(len(result.channels))]
+            for s_model, c_model, c_margins in zip(result.models, continuous.models,
+                                                   continuous.margins)]
+    return result
+
+
+def _margins_along(scenario: Scenario, controller: str, break_at: str, points: int,
+                   progress) -> MarginsResult:
+    closed = build_experiment(scenario, controller, log=False)
+    opened = build_experiment(scenario, controller, log=False, break_at=break_at)
+    n = closed.loop.num_joints
+    channels = ([f"q {i + 1}" for i in range(n)] + [f"qdot {i + 1}" for i in range(n)]
+                if break_at == "state" else [f"joint {i + 1}" for i in range(n)])
+    simulator = make_simulator(closed, scenario)
+    simulator.Initialize()
+    period = scenario.control_period_s
+    times = operating_times(scenario, points)
+    models, margins, stable = [], [], []
+    for k, t in enumerate(times):
+        simulator.AdvanceTo(t)
+        context = opened.diagram.CreateDefaultContext()
+        context.SetTimeStateAndParametersFrom(simulator.get_context())
+        model = linearize(opened.diagram, context, period=period)
+        models.append(model)
+        margins.append([margins_of(model.loop_at(i), period) for i in range(len(channels))])
+        stable.append(closed_loop_stable(model))
+        if progress is not None:
+            progress(k + 1, len(times))
+    return MarginsResult(scenario=scenario.name, controller=controller, break_at=break_at,
+                         period=period, channels=channels, times=times, models=models,
+                         margins=margins, stable=stable)
