@@ -51,7 +51,8 @@ class Margins:
 
     # Gain crossover |L| = 1 with the smallest phase margin [rad/s] (nan: none).
     crossover_rad_s: float
-    # 180 deg + angle L there, in (-180, 180] [deg] (inf: no crossover).
+    # 180 deg + angle L there, in (-180, 180] [deg] (inf: no crossover); negative: the
+    # linear loop is unstable there.
     phase_margin_deg: float
     # How much more gain the loop takes before a phase crossover reaches -1 [dB] (inf: none).
     gain_margin_up_db: float
@@ -172,9 +173,9 @@ class MarginsResult:
         return np.array([getattr(point[channel], name) for point in self.margins])
 
     def summary(self) -> list[dict]:
-        """Per channel: worst and median phase margin, crossover (median, range), gain
-        margins (worst), and for a sampled loop the phase and delay the sampled chain costs
-        (medians) and the continuous counterpart's phase margin (median)."""
+        """Per channel: worst (smallest) and median phase margin, crossover (median,
+        range), gain margins (worst), and for a sampled loop the phase and delay the sampled
+        chain costs (medians) and the continuous counterpart's phase margin (median)."""
         rows = []
         for i, channel in enumerate(self.channels):
             pm = self.column(i, "phase_margin_deg")
@@ -183,8 +184,7 @@ class MarginsResult:
             down = self.column(i, "gain_margin_down_db")
             row = {
                 "channel": channel,
-                "phase_margin_deg": {"worst": float(pm[np.argmin(np.abs(pm))]),
-                                     "median": float(np.median(pm))},
+                "phase_margin_deg": {"worst": float(np.min(pm)), "median": float(np.median(pm))},
                 "crossover_rad_s": {"median": float(np.nanmedian(wc)) if np.isfinite(wc).any()
                                     else math.nan,
                                     "min": float(np.nanmin(wc)) if np.isfinite(wc).any()
