@@ -45,6 +45,19 @@ def fourth_controller():
     unregister_controller(NAME)
 
 
+def test_a_controller_that_does_not_convert_is_refused_by_margins(fourth_controller, tmp_path,
+                                                                  capsys):
+    """A plain LeafSystem simulates, but it has no AutoDiffXd form: one line, before the run."""
+    from helpers import require, run_cli
+
+    require("control")
+    out = tmp_path / "margins"
+    assert run_cli(["margins", "--controller", NAME, "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "cannot be linearised" in err and "ComputedTorquePd" in err and err.count("\n") == 1
+    assert not out.exists()
+
+
 def test_a_fourth_controller_runs_everywhere(fourth_controller, tmp_path):
     assert controller_names()[-1] == NAME and controller_label(NAME) == "computed-torque PD"
     scenario = load_scenario()

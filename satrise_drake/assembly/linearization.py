@@ -118,20 +118,32 @@ def _leaves(system: System):
         yield system
 
 
+def to_autodiff(system: System) -> System:
+    """``system`` converted to ``AutoDiffXd``.
+
+    Raises:
+        ValueError: one line naming the first system that does not convert.
+    """
+    try:
+        return system.ToAutoDiffXd()
+    except RuntimeError as error:
+        reason = str(error).split("because", 1)[-1].strip(" ()")
+        raise ValueError(f"the loop cannot be linearised: {reason[:300]} (define it as a "
+                         "TemplateSystem, docs/contributing.md)") from None
+
+
 def linearize(system: System, context: Context, *, period: float = 0.0,
-              substeps: int = 10) -> LinearModel:
+              substeps: int = 10, converted: System | None = None) -> LinearModel:
     """The linear loop of ``system`` (a diagram with ``loop_input`` and ``loop_output``) at
     ``context`` (see the module docstring); ``loop_input`` is taken at the value fixed in
     ``context``, or, if none is, at ``loop_output``'s (the closed loop's operating point).
+    ``converted``: ``system`` already converted (``to_autodiff``), to convert it once for
+    many points.
 
     Raises:
         ValueError: one line, if a system of the diagram does not convert to AutoDiffXd.
     """
-    try:
-        converted = system.ToAutoDiffXd()
-    except RuntimeError as error:
-        reason = str(error).split("because", 1)[-1].strip(" ()")
-        raise ValueError(f"the loop cannot be linearised: {reason[:300]}") from None
+    converted = converted or to_autodiff(system)
     loop_in = system.GetInputPort("loop_input")
     y0 = system.GetOutputPort("loop_output").Eval(context).copy()
     w0 = loop_in.Eval(context).copy() if loop_in.HasValue(context) else y0.copy()

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from satrise_drake.assembly.experiment import build_experiment
-from satrise_drake.assembly.linearization import LinearModel, linearize
+from satrise_drake.assembly.linearization import LinearModel, linearize, to_autodiff
 from satrise_drake.assembly.loop import BREAK_POINTS
 from satrise_drake.assembly.scenario import Scenario, apply_overrides, validate_scenario
 from satrise_drake.runs.simulate import make_simulator
@@ -295,6 +295,7 @@ def _margins_along(scenario: Scenario, controller: str, break_at: str, points: i
                    progress) -> MarginsResult:
     closed = build_experiment(scenario, controller, log=False)
     opened = build_experiment(scenario, controller, log=False, break_at=break_at)
+    converted = to_autodiff(opened.diagram)  # before the run: a system that does not convert
     n = closed.loop.num_joints
     channels = ([f"q {i + 1}" for i in range(n)] + [f"qdot {i + 1}" for i in range(n)]
                 if break_at == "state" else [f"joint {i + 1}" for i in range(n)])
@@ -307,7 +308,7 @@ def _margins_along(scenario: Scenario, controller: str, break_at: str, points: i
         simulator.AdvanceTo(t)
         context = opened.diagram.CreateDefaultContext()
         context.SetTimeStateAndParametersFrom(simulator.get_context())
-        model = linearize(opened.diagram, context, period=period)
+        model = linearize(opened.diagram, context, period=period, converted=converted)
         models.append(model)
         margins.append([margins_of(model.loop_at(i), period) for i in range(len(channels))])
         stable.append(closed_loop_stable(model))
