@@ -6,13 +6,16 @@ What a user composes, in one place::
                                JointFriction, FrictionParams, add_tracking_loop, load_arm,
                                configure_simulator)
 
-and the runs of a scenario (``load_scenario``, ``simulate``, ``compare``). The layers beneath
-(``systems``, ``assembly``, ``runs``, ``outputs``, ``studies``) hold the rest.
+and the runs of a scenario (``load_scenario``, ``simulate``, ``compare``); the URDF of a planar
+two-link arm of your own, from its ``(p1, p2, p3)`` or its links (``PlanarTwoLinkArm``,
+``planar_arm_urdf``). The layers beneath (``systems``, ``assembly``, ``runs``, ``outputs``,
+``studies``) hold the rest.
 """
 
 from satrise_drake.assembly import (
     CONTEXT_FIELDS,
     ControllerSpec,
+    PlanarTwoLinkArm,
     Scenario,
     TrackingLoop,
     add_tracking_loop,
@@ -20,6 +23,7 @@ from satrise_drake.assembly import (
     controller_names,
     load_arm,
     load_scenario,
+    planar_arm_urdf,
     register_controller,
     unregister_controller,
 )
@@ -52,6 +56,7 @@ __all__ = [
     "JointFriction",
     "PidAntiWindupController",
     "PidGains",
+    "PlanarTwoLinkArm",
     "Run",
     "SaturatedRiseController",
     "SaturatedRiseGains",
@@ -68,6 +73,7 @@ __all__ = [
     "controller_names",
     "load_arm",
     "load_scenario",
+    "planar_arm_urdf",
     "register_controller",
     "simulate",
     "unregister_controller",

@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 import os
+import re
 import signal
 import sys
 import threading
@@ -14,6 +15,7 @@ from satrise_drake.assembly.controllers import controller_names, tunable_control
 from satrise_drake.assembly.gain_space import SPEEDS
 from satrise_drake.assembly.limits import LIMITS, Limits, check_runs
 from satrise_drake.assembly.loop import BREAK_POINTS
+from satrise_drake.assembly.planar_arm import FROM_P_DEFAULTS
 from satrise_drake.assembly.scenario import DEFAULT_SCENARIO, load_scenario, shipped_scenarios
 from satrise_drake.outputs.files import check_output_file, check_output_path, output_lock
 from satrise_drake.studies.tune import SAMPLERS
@@ -68,6 +70,14 @@ def _positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1: {text!r}")
     return value
+
+
+def _window_size(text: str) -> tuple[int, int]:
+    match = re.fullmatch(r"(\d{2,5})x(\d{2,5})", text.strip())
+    if not match or not all(100 <= int(v) <= 16384 for v in match.groups()):
+        raise argparse.ArgumentTypeError(f"not WIDTHxHEIGHT in pixels, each 100 to 16384: "
+                                         f"{text!r}")
+    return int(match.group(1)), int(match.group(2))
 
 
 def _positive_float(text: str) -> float:
@@ -163,6 +173,9 @@ def _parser() -> argparse.ArgumentParser:
     shot.add_argument("--out", required=True, metavar="PNG", help="the PNG to write")
     shot.add_argument("--at", type=float, default=1.0, metavar="S",
                       help="seconds of animation to play before the picture (default 1)")
+    shot.add_argument("--size", type=_window_size, default=(1000, 700), metavar="WxH",
+                      help="the browser window in pixels (default 1000x700; a tall window "
+                           "takes a whole page)")
 
     def cluster_options(command):
         command.add_argument("--max-runs", type=_positive_int, default=LIMITS.study_runs,
@@ -238,6 +251,36 @@ def _parser() -> argparse.ArgumentParser:
     mar.add_argument("--out", required=True, metavar="DIR", help="output folder")
     mar.add_argument("--quiet", action="store_true", help="no progress bar")
     max_duration(mar)
+
+    urdf = commands.add_parser(
+        "urdf", help="write the URDF of a planar two-link arm given by (p1, p2, p3) or by its "
+                     "links")
+    urdf.add_argument("--p", nargs=3, type=float, metavar=("P1", "P2", "P3"),
+                      help="the lumped inertias of M(q) = [[p1 + 2 p3 c2, p2 + p3 c2], "
+                           "[p2 + p3 c2, p2]] [kg m^2]; the links follow from --l1, --l2, "
+                           "--m1, --m2, --lc1")
+    for name, what in (("l1", "link 1's length [m]"), ("l2", "link 2's length [m], visuals only"),
+                       ("m1", "link 1's mass [kg]"), ("m2", "link 2's mass [kg]"),
+                       ("lc1", "link 1's centre of mass from joint 1 [m]")):
+        urdf.add_argument(f"--{name}", type=float, metavar="X",
+                          help=f"with --p: {what} (default {FROM_P_DEFAULTS[name]:g}, the "
+                               "shipped arm's)")
+    urdf.add_argument("--masses", nargs=2, type=float, metavar=("M1", "M2"),
+                      help="the links' masses [kg] (with --lengths, --com, --inertias)")
+    urdf.add_argument("--lengths", nargs=2, type=float, metavar=("L1", "L2"),
+                      help="the links' lengths [m]")
+    urdf.add_argument("--com", nargs=2, type=float, metavar=("LC1", "LC2"),
+                      help="each link's centre of mass from its joint, along the link [m]")
+    urdf.add_argument("--inertias", nargs=2, type=float, metavar=("I1", "I2"),
+                      help="each link's inertia about its centre of mass and the joint axis "
+                           "[kg m^2]")
+    for link in (1, 2):
+        urdf.add_argument(f"--moments{link}", nargs=2, type=float, metavar=("IXX", "IYY"),
+                          help=f"link {link}'s other principal moments about its centre of "
+                               "mass, along and across the link [kg m^2] (default: a flat "
+                               "link's, 0.10 and 0.95 times its inertia about z)")
+    urdf.add_argument("--name", default="planar_two_link_arm", help="the robot's name")
+    urdf.add_argument("--out", required=True, metavar="FILE.urdf", help="the URDF to write")
 
     commands.add_parser("scenarios", help="list the shipped scenarios")
     return parser
@@ -395,7 +438,7 @@ def _write_html(run, scenario, path, fps, quiet) -> None:
 def _screenshot(args) -> int:
     from satrise_drake.outputs.browser import screenshot_html
 
-    print(screenshot_html(args.html, args.out, at_s=args.at))
+    print(screenshot_html(args.html, args.out, at_s=args.at, size=args.size))
     return 0
 
 
@@ -470,6 +513,51 @@ def _scenarios(args) -> int:
     return 0
 
 
+def _planar_arm(args):
+    """The arm the ``urdf`` command's options describe: by ``--p`` or by its links."""
+    from satrise_drake.assembly.planar_arm import PlanarTwoLinkArm
+
+    links = {"--masses": args.masses, "--lengths": args.lengths, "--com": args.com,
+             "--inertias": args.inertias}
+    convention = {name: getattr(args, name) for name in FROM_P_DEFAULTS
+                  if getattr(args, name) is not None}
+    moments = {"I1_xx_yy": args.moments1, "I2_xx_yy": args.moments2}
+    if args.p is not None:
+        given = [option for option, value in links.items() if value is not None]
+        if given:
+            raise ValueError(f"{given[0]} describes the links, --p the lumped inertias: give "
+                             "one (with --p, the links follow from --l1, --l2, --m1, --m2, "
+                             "--lc1)")
+        return PlanarTwoLinkArm.from_p(*args.p, **convention, **moments)
+    if convention:
+        raise ValueError(f"--{min(convention)} goes with --p; with --masses, --lengths, --com "
+                         "and --inertias the links are given whole")
+    missing = [option for option, value in links.items() if value is None]
+    if len(missing) == len(links):
+        raise ValueError("give --p P1 P2 P3, or the links: --masses, --lengths, --com and "
+                         "--inertias")
+    if missing:
+        raise ValueError(f"the links need {', '.join(missing)} too (or give --p P1 P2 P3)")
+    (m1, m2), (l1, l2), (lc1, lc2), (i1, i2) = links.values()
+    return PlanarTwoLinkArm(m1=m1, m2=m2, l1=l1, l2=l2, lc1=lc1, lc2=lc2, I1=i1, I2=i2,
+                            **moments)
+
+
+def _urdf(args) -> int:
+    from satrise_drake.assembly.planar_arm import planar_arm_urdf
+    from satrise_drake.outputs.files import atomic_write_text
+
+    out = check_output_file(args.out, "URDF file")
+    if not out.endswith(".urdf"):
+        raise ValueError(f"URDF file {out!r} must end in .urdf (Drake's parser reads a model "
+                         "by its extension)")
+    arm = _planar_arm(args)
+    atomic_write_text(out, planar_arm_urdf(arm, name=args.name))
+    print("\n".join(arm.describe()))
+    print(f"{PROG}: wrote {out}", file=sys.stderr)
+    return 0
+
+
 def _margins(args) -> int:
     from satrise_drake.outputs.margins import write_margins
     from satrise_drake.runs.margins import require_control, scenario_margins
@@ -503,7 +591,7 @@ def _margins(args) -> int:
 
 COMMANDS = {"simulate": _simulate, "compare": _compare, "screenshot": _screenshot,
             "robustness": _robustness, "sweep": _sweep, "tune": _tune, "region": _region,
-            "margins": _margins, "scenarios": _scenarios}
+            "margins": _margins, "urdf": _urdf, "scenarios": _scenarios}
 
 
 def _terminate(signum, frame):

@@ -10,7 +10,8 @@ NAMES = ["SaturatedRiseController", "SaturatedRiseGains", "StateProjection",
          "PidAntiWindupController", "PidGains", "AdaptiveBoundedTorqueController", "AdaptiveGains",
          "JointFriction", "FrictionParams", "InertiaShaping", "DesiredTrajectory",
          "TrajectoryParams", "add_tracking_loop", "load_arm", "load_scenario", "simulate",
-         "compare", "configure_simulator", "ControllerSpec", "register_controller"]
+         "compare", "configure_simulator", "ControllerSpec", "register_controller",
+         "PlanarTwoLinkArm", "planar_arm_urdf"]
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -4,14 +4,17 @@ import json
 
 import numpy as np
 import pytest
+from pydrake.autodiffutils import ExtractValue
 from pydrake.systems.analysis import Simulator
 
 from satrise_drake.assembly import controller_spec, load_arm, load_scenario
-from satrise_drake.assembly.experiment import attach_payload, build_experiment
+from satrise_drake.assembly.experiment import attach_payload, build_experiment, make_disturbance
+from satrise_drake.assembly.scenario import validate_scenario
 from satrise_drake.cli import main
 from satrise_drake.runs import simulate
 from satrise_drake.runs.robustness import load_cases
 from satrise_drake.runs.simulate import make_simulator
+from satrise_drake.studies.parameters import apply_value
 from satrise_drake.systems import InertiaShaping
 from satrise_drake.systems.disturbance import DisturbanceTorque
 from satrise_drake.systems.sensors import PositionFreeze
@@ -24,6 +27,47 @@ def test_disturbance_is_sines_plus_a_pulse():
         context.SetTime(t)
         expected = np.array([3.0 * np.sin(5 * t), 0.5 * np.sin(7 * t)]) + on * np.array([2.0, -1.0])
         np.testing.assert_allclose(d.GetOutputPort("generalized_force").Eval(context), expected)
+
+
+def test_disturbance_sines_have_a_phase_each():
+    a, w, phi, b = [3.0, 0.5], [5.0, 7.0], [0.4, np.pi / 2], [2.0, -1.0]
+    d = DisturbanceTorque(a, w, b, step_start_s=1.0, step_duration_s=0.5, sine_phase_rad=phi)
+    converted = d.ToAutoDiffXd()  # the phase survives the scalar conversion
+    context, autodiff_context = d.CreateDefaultContext(), converted.CreateDefaultContext()
+    for t, on in ((0.0, 0.0), (0.3, 0.0), (1.0, 1.0), (1.49, 1.0), (1.5, 0.0), (2.7, 0.0)):
+        context.SetTime(t)
+        autodiff_context.SetTime(t)
+        # by hand: joint 1 a shifted sine, joint 2 a cosine, plus the pulse
+        expected = [3.0 * np.sin(5 * t + 0.4) + 2.0 * on, 0.5 * np.cos(7 * t) - 1.0 * on]
+        np.testing.assert_allclose(d.GetOutputPort("generalized_force").Eval(context), expected,
+                                   rtol=1e-14, atol=1e-14)
+        np.testing.assert_allclose(d.torque(t), expected, rtol=1e-14, atol=1e-14)
+        np.testing.assert_allclose(
+            ExtractValue(converted.GetOutputPort("generalized_force").Eval(autodiff_context))
+            .ravel(), expected, rtol=1e-14, atol=1e-14)
+    with pytest.raises(ValueError, match="'sine_phase_rad' must hold 2 finite numbers"):
+        DisturbanceTorque(a, w, sine_phase_rad=[0.1])
+    with pytest.raises(ValueError, match="'sine_phase_rad' must hold 2 finite numbers"):
+        DisturbanceTorque(a, w, sine_phase_rad=[0.1, np.inf])
+    with pytest.raises(ValueError, match="'sine_phase_rad' is the phase of a sine"):
+        DisturbanceTorque(step_amplitude_nm=b, sine_phase_rad=[0.1, 0.2])
+
+
+def test_disturbance_phase_is_a_scenario_field_a_sweep_can_vary():
+    scenario = load_scenario()
+    scenario.disturbance.sine_amplitude_nm = [3.0, 0.3]
+    scenario.disturbance.sine_frequency_rad_s = [5.0, 7.0]
+    scenario.disturbance.sine_phase_rad = [0.0, 0.0]
+    apply_value(scenario, "disturbance.sine_phase_rad[1]", np.pi / 2)
+    d = make_disturbance(validate_scenario(scenario))
+    context = d.CreateDefaultContext()
+    context.SetTime(0.25)
+    np.testing.assert_allclose(d.GetOutputPort("generalized_force").Eval(context),
+                               [3.0 * np.sin(1.25), 0.3 * np.cos(1.75)], rtol=1e-14)
+    scenario.disturbance.sine_phase_rad = [0.1, 0.2, 0.3]
+    with pytest.raises(ValueError, match="scenario 'disturbance': disturbance 'sine_phase_rad' "
+                                         "must hold 2 finite numbers"):
+        validate_scenario(scenario)
 
 
 def test_disturbance_reaches_the_plant():

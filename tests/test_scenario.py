@@ -72,3 +72,26 @@ def test_numbers_in_exponent_form_are_numbers(tmp_path):
     scenario = load_scenario(str(path))
     assert (scenario.control_period_s, scenario.duration_s, scenario.payload.mass_kg) == \
         (0.001, 20.0, 0.3)
+
+
+def test_disturbance_phases_load_and_a_wrong_length_is_refused(tmp_path, capsys):
+    from helpers import run_cli
+
+    block = ("disturbance:\n  sine_amplitude_nm: [3.0, 0.3]\n  sine_frequency_rad_s: [5.0, 7.0]\n"
+             "  sine_phase_rad: {}\n")
+    scenario = load_scenario(write(tmp_path, block.format("[0.0, 1.5707963267948966]")))
+    assert scenario.disturbance.sine_phase_rad == [0.0, math.pi / 2]
+    assert load_scenario(write(tmp_path, block.format("[]"))).disturbance.sine_phase_rad == []
+    for phases, message in (("[0.5]", "'sine_phase_rad' must hold 2 finite numbers; got [0.5]"),
+                            ("[0.5, .nan]", "'sine_phase_rad' must hold 2 finite numbers"),
+                            ("zero", "'disturbance.sine_phase_rad' must be a list of numbers")):
+        path = write(tmp_path, block.format(phases))
+        with pytest.raises(ValueError, match=message.replace("[", r"\[").replace("]", r"\]")):
+            load_scenario(path)
+        out = tmp_path / "out"
+        assert run_cli(["simulate", "--scenario", path, "--out", str(out), "--quiet"]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "sine_phase_rad" in err, err
+        assert not out.exists()
+    with pytest.raises(ValueError, match="'sine_phase_rad' is the phase of a sine"):
+        load_scenario(write(tmp_path, "disturbance:\n  sine_phase_rad: [0.1, 0.2]\n"))

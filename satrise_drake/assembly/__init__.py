@@ -25,6 +25,7 @@ from satrise_drake.assembly.experiment import (
     make_sensors,
 )
 from satrise_drake.assembly.loop import TrackingLoop, add_tracking_loop
+from satrise_drake.assembly.planar_arm import PlanarTwoLinkArm, planar_arm_urdf
 from satrise_drake.assembly.scenario import (
     DEFAULT_SCENARIO,
     SaturatedRiseConfig,
@@ -41,6 +42,7 @@ __all__ = [
     "DEFAULT_SCENARIO",
     "ControllerSpec",
     "Experiment",
+    "PlanarTwoLinkArm",
     "SaturatedRiseConfig",
     "Scenario",
     "SimulationConfig",
@@ -58,6 +60,7 @@ __all__ = [
     "make_disturbance",
     "make_sensors",
     "models_dir",
+    "planar_arm_urdf",
     "register_controller",
     "registered_controllers",
     "shipped_scenarios",

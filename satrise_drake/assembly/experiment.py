@@ -88,7 +88,7 @@ def make_disturbance(scenario: Scenario) -> DisturbanceTorque | None:
         return None
     return DisturbanceTorque(config.sine_amplitude_nm, config.sine_frequency_rad_s,
                              config.step_amplitude_nm, config.step_start_s,
-                             config.step_duration_s,
+                             config.step_duration_s, sine_phase_rad=config.sine_phase_rad,
                              num_joints=len(scenario.initial_position_deg))
 
 

@@ -3,7 +3,7 @@
 "Each controller was tuned to achieve the best possible performance, given the saturation
 bounds." In an ideal simulation any baseline improves with more gain without end, so gains
 are searched at equal loop speed: each joint's linearised closed loop may be no faster than
-the saturated RISE law's with the paper's gains (the largest |pole| of its loop, linearised
+the saturated RISE law's with the paper's gains (the largest ``|pole|`` of its loop, linearised
 from the scenario's Drake diagram by ``joint_poles``), or, with ``speed="hardware"``, than
 half the 1 kHz rate.
 

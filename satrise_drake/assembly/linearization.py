@@ -248,7 +248,7 @@ def joint_poles(scenario, controller: str = "saturated-rise") -> list[np.ndarray
                     "backward_difference_velocity": False, "velocity_filter_cutoff_hz": 0.0},
         "sensor_fault": {"position_freeze_duration_s": 0.0},
         "disturbance": {"sine_amplitude_nm": [], "sine_frequency_rad_s": [],
-                        "step_amplitude_nm": []},
+                        "sine_phase_rad": [], "step_amplitude_nm": []},
         "payload": {"mass_kg": 0.0}, "controller_inertia_scale": 1.0, "controller_model": "",
         "actuator_limit_scale": 1.0})
     experiment = build_experiment(rest, controller, log=False, break_at="torque")

@@ -128,6 +128,8 @@ class DisturbanceConfig:
     sine_amplitude_nm: list[float] = field(default_factory=list)
     # Sine frequency per joint [rad/s].
     sine_frequency_rad_s: list[float] = field(default_factory=list)
+    # Sine phase per joint [rad]: A sin(w t + phi) (pi/2 for a cosine); empty = zero phase.
+    sine_phase_rad: list[float] = field(default_factory=list)
     # Step (or pulse) amplitude per joint [N m]; empty = none.
     step_amplitude_nm: list[float] = field(default_factory=list)
     # When the step starts [s].
@@ -431,7 +433,8 @@ def validate_scenario(scenario: Scenario) -> Scenario:
         _scalar(f"sensor_fault.{name}", getattr(scenario.sensor_fault, name))
     d = scenario.disturbance
     _delegated("disturbance", disturbance_arrays, n, d.sine_amplitude_nm,
-               d.sine_frequency_rad_s, d.step_amplitude_nm, d.step_start_s, d.step_duration_s)
+               d.sine_frequency_rad_s, d.step_amplitude_nm, d.step_start_s, d.step_duration_s,
+               d.sine_phase_rad)
     sensors = scenario.sensors
     if sensors.any and scenario.control_period_s == 0:
         raise ValueError("scenario 'sensors' need a sampled loop: set 'control_period_s' > 0")

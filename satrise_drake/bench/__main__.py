@@ -1,7 +1,8 @@
 """``python -m satrise_drake.bench``: the speed benchmark (see ``variants.py``).
 
 Runs the paper scenario (30 s, saturated RISE) as each variant, one after another in this
-process, and writes ``results.json`` and ``results.md`` (default directory ``benchmarks``).
+process, and writes ``results.json`` and ``results.md`` (default directory
+``docs/results/bench``, where the documentation's "Performance" page reads them).
 Times are reported as ratios to the peer's, measured in the same run: the machine is shared,
 so absolute times wander, ratios much less.
 """
@@ -184,7 +185,7 @@ def main(argv=None) -> int:
                         help="simulated seconds (default: the scenario's, 30 s)")
     parser.add_argument("--no-sweep", action="store_true",
                         help="skip the sweep throughput line (1 and 2 Dask workers)")
-    parser.add_argument("--out", default="benchmarks", type=Path,
+    parser.add_argument("--out", default="docs/results/bench", type=Path,
                         help="directory of results.json, results.md and the stored references")
     parser.add_argument("--previous", default=None,
                         help="an earlier results.json to set beside this run's table "

@@ -15,7 +15,7 @@ derivative evaluations, switch events, and its accuracy: the largest deviation o
 References: the continuous equations (witness, plain, peer) share one, the witness form at
 accuracy 1e-6 and switch resolution 1e-5 s; the sampled law and the hardware scenario have
 their own, their plant integrated at accuracy 1e-8. They take minutes, so they are stored
-under ``benchmarks/reference-*.npz`` with the settings and the scenario they came from, and
+under ``docs/results/bench/reference-*.npz`` with the settings and the scenario they came from, and
 recomputed when either changes.
 """
 

@@ -44,6 +44,7 @@ def write_robustness(results: list[CaseResult], out_dir: str) -> dict[str, str]:
             result.case.name: {
                 "scenario": result.case.scenario.name,
                 "best": result.best(),
+                "actuator_limits_nm": [float(v) for v in result.actuator_limits],
                 "controllers": {name: {**run.summary.to_dict(),
                                        "within_limits": result.within_limits(name)}
                                 for name, run in result.runs.items()},

@@ -207,7 +207,7 @@ class MarginsResult:
 
 
 def closed_loop_stable(model: LinearModel) -> bool:
-    """Whether no pole of the closed linear loop is unstable: every |z| <= 1 (sampled) or
+    """Whether no pole of the closed linear loop is unstable: every ``|z| <= 1`` (sampled) or
     Re s <= 0, to a rounding tolerance (integrators and held modes sit on the boundary)."""
     poles = model.closed_loop_poles()
     tolerance = 1e-9 * max(1.0, float(np.abs(poles).max()))

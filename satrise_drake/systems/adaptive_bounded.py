@@ -36,7 +36,7 @@ def planar_two_link_regressor(q, qdot, qddot) -> np.ndarray:
 
 
 def regressor_bound(velocity_bound, acceleration_bound) -> np.ndarray:
-    """Entrywise ``sup |Y_d|`` given ``|q_d,i'| <= V_i`` and ``|q_d,i''| <= A_i`` (|c2|, |s2| <= 1)."""
+    """Entrywise ``sup |Y_d|`` given ``|q_d,i'| <= V_i`` and ``|q_d,i''| <= A_i`` (``|c2|, |s2| <= 1``)."""
     v1, v2 = velocity_bound
     a1, a2 = acceleration_bound
     return np.array([

@@ -11,9 +11,11 @@ from satrise_drake.systems.scalars import SCALARS, math_for
 
 def disturbance_arrays(num_joints: int, sine_amplitude_nm=(), sine_frequency_rad_s=(),
                        step_amplitude_nm=(), step_start_s: float = 0.0,
-                       step_duration_s: float = np.inf) -> tuple[np.ndarray, ...]:
-    """``(A, w, B)`` per joint, checked; an empty list means none (zeros). The sine needs its
-    amplitude and frequency both or neither.
+                       step_duration_s: float = np.inf,
+                       sine_phase_rad=()) -> tuple[np.ndarray, ...]:
+    """``(A, w, phi, B)`` per joint, checked; an empty list means none (zeros). The sine needs
+    its amplitude and frequency both or neither; its phase is optional (empty: zero phase), and
+    given only with them.
 
     Raises:
         ValueError: one line naming the first bad field.
@@ -21,9 +23,13 @@ def disturbance_arrays(num_joints: int, sine_amplitude_nm=(), sine_frequency_rad
     if bool(len(sine_amplitude_nm)) != bool(len(sine_frequency_rad_s)):
         raise ValueError("disturbance needs both sine_amplitude_nm and sine_frequency_rad_s, "
                          "or neither")
+    if len(sine_phase_rad) and not len(sine_amplitude_nm):
+        raise ValueError("disturbance 'sine_phase_rad' is the phase of a sine: give "
+                         "sine_amplitude_nm and sine_frequency_rad_s too, or no phase")
     arrays = []
     for name, value in (("sine_amplitude_nm", sine_amplitude_nm),
                         ("sine_frequency_rad_s", sine_frequency_rad_s),
+                        ("sine_phase_rad", sine_phase_rad),
                         ("step_amplitude_nm", step_amplitude_nm)):
         array = np.asarray(value, dtype=float) if len(value) else np.zeros(num_joints)
         if array.shape != (num_joints,) or not np.all(np.isfinite(array)):
@@ -36,7 +42,8 @@ def disturbance_arrays(num_joints: int, sine_amplitude_nm=(), sine_frequency_rad
 
 
 class _DisturbanceTorque:
-    """``d_i(t) = A_i sin(w_i t) + B_i [t_0 <= t < t_0 + D]`` [N m], on top of the friction.
+    """``d_i(t) = A_i sin(w_i t + phi_i) + B_i [t_0 <= t < t_0 + D]`` [N m], on top of the
+    friction (``phi_i = pi/2``: a cosine).
 
     .. pydrake_system::
 
@@ -46,6 +53,7 @@ class _DisturbanceTorque:
 
     Args:
         sine_amplitude_nm, sine_frequency_rad_s: ``A`` and ``w`` per joint.
+        sine_phase_rad: ``phi`` per joint [rad]; empty for zero phase.
         step_amplitude_nm: ``B`` per joint.
         step_start_s: ``t_0``.
         step_duration_s: ``D``; infinite for a step, finite for a pulse.
@@ -55,14 +63,14 @@ class _DisturbanceTorque:
 
     def _construct(self, sine_amplitude_nm=(), sine_frequency_rad_s=(), step_amplitude_nm=(),
                    step_start_s: float = 0.0, step_duration_s: float = np.inf, *,
-                   num_joints: int | None = None, converter=None):
+                   sine_phase_rad=(), num_joints: int | None = None, converter=None):
         LeafSystem_[self._scalar].__init__(self, converter)
         self._arguments = (sine_amplitude_nm, sine_frequency_rad_s, step_amplitude_nm,
-                           step_start_s, step_duration_s, num_joints)
+                           step_start_s, step_duration_s, sine_phase_rad, num_joints)
         n = num_joints or len(sine_amplitude_nm) or len(step_amplitude_nm)
         arrays = disturbance_arrays(n, sine_amplitude_nm, sine_frequency_rad_s, step_amplitude_nm,
-                                    step_start_s, step_duration_s)
-        self._a, self._w, self._b = arrays
+                                    step_start_s, step_duration_s, sine_phase_rad)
+        self._a, self._w, self._phi, self._b = arrays
         self._per_joint = list(zip(*(array.tolist() for array in arrays)))
         self._t0, self._t1 = float(step_start_s), float(step_start_s + step_duration_s)
         self._n = n
@@ -71,13 +79,14 @@ class _DisturbanceTorque:
 
     def torque(self, t: float) -> np.ndarray:
         on = 1.0 if self._t0 <= t < self._t1 else 0.0
-        return self._a * np.sin(self._w * t) + self._b * on
+        return self._a * np.sin(self._w * t + self._phi) + self._b * on
 
     def _CalcForce(self, context: Context, output: BasicVector) -> None:
         t = context.get_time()
         on = 1.0 if self._t0 <= t < self._t1 else 0.0
         sin = self._math.sin
-        output.SetFromVector([a * sin(w * t) + b * on for a, w, b in self._per_joint])
+        output.SetFromVector([a * sin(w * t + phi) + b * on
+                              for a, w, phi, b in self._per_joint])
 
 
 @TemplateSystem.define("DisturbanceTorque_", T_list=SCALARS)
@@ -91,9 +100,9 @@ def DisturbanceTorque_(T):
         _construct = _DisturbanceTorque._construct
 
         def _construct_copy(self, other, converter=None):
-            *arguments, num_joints = other._arguments
-            _DisturbanceTorque._construct(self, *arguments, num_joints=num_joints,
-                                          converter=converter)
+            *arguments, sine_phase_rad, num_joints = other._arguments
+            _DisturbanceTorque._construct(self, *arguments, sine_phase_rad=sine_phase_rad,
+                                          num_joints=num_joints, converter=converter)
 
     return DisturbanceTorque
 

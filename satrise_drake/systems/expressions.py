@@ -3,7 +3,7 @@
 Calling back into Python costs microseconds, and the systems around the control law are
 evaluated at every integrator stage, so the ones that are closed-form expressions (the
 desired trajectory, the friction, a disturbance, ``M_hat(q) u`` of a small arm, the encoder's
-rounding) are Drake ``SymbolicVectorSystem``s, which evaluate their expressions in C++.
+rounding) are Drake ``SymbolicVectorSystem`` systems, which evaluate their expressions in C++.
 
 Two facts of Drake 1.51 shape this module:
 

@@ -4,11 +4,12 @@ For each (integrator, accuracy, switch resolution) of the grid, runs the paper s
 (saturated RISE, witness form) and measures its wall time, steps and the largest deviation of
 e1 from the stored continuous reference of the benchmark (``reference-continuous.npz``;
 computed and stored first, as the benchmark does, if missing or made for other settings).
-Writes ``settings.md`` to ``--out`` (default: beside this file).
+Writes ``settings.md`` to ``--out`` (default ``docs/results/bench``, beside the benchmark's
+results).
 The scenario's defaults (``simulation:`` in ``models/paper-experiment.yaml``) were chosen
-from this table; README, "Performance".
+from this table (documentation, "Performance").
 
-    python benchmarks/settings_study.py [--out DIR]
+    python -m satrise_drake.bench.settings [--out DIR]
 """
 
 from __future__ import annotations
@@ -21,7 +22,6 @@ from satrise_drake.assembly import load_scenario
 from satrise_drake.bench.variants import max_deviation_deg, reference_e1
 from satrise_drake.runs import simulate
 
-HERE = Path(__file__).resolve().parent
 # (integrator, accuracy, switch resolution [s]).
 GRID = [
     ("runge_kutta3", 1e-3, 1e-3),
@@ -36,7 +36,7 @@ GRID = [
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=HERE)
+    parser.add_argument("--out", type=Path, default=Path("docs/results/bench"))
     args = parser.parse_args()
     scenario = load_scenario()
     reference = reference_e1(scenario, "continuous", args.out)

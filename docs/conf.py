@@ -1,0 +1,71 @@
+"""Sphinx configuration of the satrise-drake documentation.
+
+Build: ``sphinx-build -W -b html docs docs/_build/html`` (with the ``docs`` extra). The
+pages are MyST Markdown; the notebook under ``notebooks/`` is executed by myst-nb on every
+build; the measured tables and numbers come from ``results/`` through ``_ext/results.py``;
+``_ext/pydrake_system.py`` draws the systems' port diagrams.
+"""
+
+import os
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE / "_ext"))
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+from satrise_drake import __version__
+
+project = "satrise-drake"
+author = "the satrise-drake developers"
+copyright = "2026, the satrise-drake developers"
+release = version = __version__
+
+extensions = [
+    "myst_nb",
+    "sphinx.ext.autodoc",
+    "sphinx.ext.napoleon",
+    "sphinx.ext.mathjax",
+    "sphinx.ext.viewcode",
+    "pydrake_system",
+    "results",
+]
+
+source_suffix = {".md": "myst-nb", ".ipynb": "myst-nb"}
+exclude_patterns = ["_build", "jupyter_execute", "results/**", "**/.ipynb_checkpoints"]
+myst_enable_extensions = ["dollarmath", "colon_fence", "deflist"]
+myst_heading_anchors = 3
+
+# The notebook runs on every build, so it cannot rot; a failing cell fails the build.
+nb_execution_mode = "force"
+nb_execution_timeout = 600
+nb_execution_raise_on_error = True
+nb_execution_show_tb = True
+
+autodoc_member_order = "bysource"
+autodoc_typehints = "description"
+autodoc_default_options = {"members": True, "show-inheritance": False}
+napoleon_google_docstring = True
+napoleon_numpy_docstring = False
+suppress_warnings = ["myst.header"]
+
+html_theme = "furo"
+html_title = f"satrise-drake {release}"
+html_static_path = ["_static"]
+html_css_files = ["custom.css"]
+
+
+def _copy_notebook_pages(app, exception):
+    """The pages the notebooks write (the Meshcat recording their IFrames show) beside the
+    notebooks' HTML."""
+    if exception is None and app.builder.format == "html":
+        import shutil
+
+        for page in (HERE / "notebooks").glob("*_meshcat.html"):
+            target = Path(app.outdir) / "notebooks" / page.name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(page, target)
+
+
+def setup(app):
+    app.connect("build-finished", _copy_notebook_pages)

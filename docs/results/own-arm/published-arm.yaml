@@ -1,0 +1,11 @@
+# The scenario of the documentation's "Bring your own arm": the arm that
+#   satrise-drake urdf --p 3.473 0.196 0.242 --out docs/results/own-arm/published_arm.urdf
+# writes, run by
+#   satrise-drake simulate --scenario docs/results/own-arm/published-arm.yaml --out docs/results/own-arm/run
+name: published-arm
+model: published_arm.urdf
+duration_s: 10.0
+steady_state_from_s: 5.0
+# tau = M(q) u with |u_i| <= gamma1_i = (52, 13) rad/s^2 asks at most
+# (p1 + 2 p3) 52 + (p2 + p3) 13 = 212 N m and (p2 + p3) 52 + p2 13 = 25 N m.
+torque_limits_nm: [250.0, 40.0]
