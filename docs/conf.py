@@ -67,5 +67,37 @@ def _copy_notebook_pages(app, exception):
             shutil.copyfile(page, target)
 
 
+def _plain_template_names():
+    """A Python system defined as a Drake ``TemplateSystem`` is published under its plain name
+    (``SaturatedRiseController = SaturatedRiseController_[None]``), but its class is named
+    after the instantiation (``SaturatedRiseController_𝓣float𝓤``), which autodoc would show
+    as an alias. Here, for the documentation only, the float class takes its public name."""
+    import importlib
+    import pkgutil
+
+    import satrise_drake
+
+    for info in pkgutil.walk_packages(satrise_drake.__path__, "satrise_drake."):
+        if info.name.endswith("__main__"):
+            continue
+        module = importlib.import_module(info.name)
+        for name, value in vars(module).items():
+            if (isinstance(value, type) and value.__module__ == module.__name__
+                    and value.__name__.startswith(name + "_\N{MATHEMATICAL BOLD SCRIPT CAPITAL T}")):
+                value.__name__ = value.__qualname__ = name
+
+
+def _skip_template_machinery(app, what, name, obj, skip, options):
+    """Leave out the instantiations under their generated names and the template objects
+    (each class's docstring says how to take the AutoDiffXd instantiation)."""
+    from pydrake.common.cpp_template import TemplateBase
+
+    if "\N{MATHEMATICAL BOLD SCRIPT CAPITAL T}" in name or isinstance(obj, TemplateBase):
+        return True
+    return None
+
+
 def setup(app):
+    _plain_template_names()
+    app.connect("autodoc-skip-member", _skip_template_machinery)
     app.connect("build-finished", _copy_notebook_pages)

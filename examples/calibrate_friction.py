@@ -6,12 +6,12 @@ This script fixes the friction's *shape* from the published identification of th
 lab's two-link direct-drive testbed (viscous f_d = (5.3, 1.1) N m s/rad, static
 f_s = (8.45, 2.35) N m; a Stribeck bump of 0.2 f_s with rates 5 and 1.25 s/rad; Coulomb
 sharpness 5 s/rad, rates under which the friction's rate of change stays within what the
-paper's condition (24) covers, README "Friction") and finds one scale per joint so that the
+paper's condition (24) covers, docs/equations.md, "Friction") and finds one scale per joint so that the
 closed loop reproduces the published RMS torques:
 
 1. a first guess from inverse dynamics along q_d over the steady state
    (tau = M(q_d) q_d'' + C(q_d, q_d') q_d' + s F(q_d'), solved for s per joint);
-2. the authority check (README, "The arm"): sup |q_d'' + M^-1 (C q_d' + F)| must stay
+2. the authority check (docs/equations.md, "The arm"): sup |q_d'' + M^-1 (C q_d' + F)| must stay
    below gamma1, or the joint cannot be held;
 3. closed-loop refinement: simulate the paper scenario, s_i <- s_i * target_i / measured_i,
    until every RMS torque is within --tolerance.

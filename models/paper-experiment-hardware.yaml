@@ -1,5 +1,4 @@
-# The experiment of section VI as it ran on the hardware (README, "The loop as it ran on
-# hardware"): the paper-experiment scenario with every controller sampled at 1 kHz
+# The experiment of section VI as it ran on the hardware (docs/hardware.md): the paper-experiment scenario with every controller sampled at 1 kHz
 # (trapezoidal rule, zero-order hold on the torque), encoders of 614,400 counts per
 # revolution, velocity by backward difference through a second-order Butterworth low-pass,
 # and Gaussian position noise.
@@ -20,7 +19,7 @@ trajectory:
 torque_limits_nm: [60.0, 15.0]
 # The shape of the lab's published testbed friction, scaled per joint (0.8729, 0.2705) by
 # examples/calibrate_friction.py so that this run's steady-state RMS torques match the
-# paper's 14.34 and 1.19 N m (see README, "Friction"), with the default scenario's rates,
+# paper's 14.34 and 1.19 N m (see docs/equations.md, "Friction"), with the default scenario's rates,
 # under which condition (24) holds. The controller does not know it.
 friction:
   stribeck_nm: [1.475, 0.1271]
@@ -64,7 +63,7 @@ simulation:
 # The baselines' fair gains of paper-experiment (the continuous scenario), found there by
 # `satrise-drake tune --controller NAME`: the lowest steady-state RMS error with each joint's
 # linearised loop no faster than the saturated RISE law's with the paper's gains (45.3 and
-# 26.8 rad/s); see README, "Fair gains".
+# 26.8 rad/s); see docs/comparison.md, "Fair gains".
 pid_antiwindup:
   # poles (s + w)^3, w = 45.26 and 26.84 rad/s
   kp: [5894.01, 174.288]

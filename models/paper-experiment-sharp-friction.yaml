@@ -4,7 +4,7 @@
 # default: Coulomb and Stribeck rates 20 (and 5) s/rad instead of 5 (and 1.25), levels unchanged.
 # Near a velocity reversal this friction changes at about 700 rad/s^3 on joint 1 (in
 # acceleration units), far beyond beta gamma1 = 198 of the paper's sufficient condition (24):
-# the arm outside Theorem 1. README, "What decides the ranking".
+# the arm outside Theorem 1. docs/ranking.md.
 name: paper-experiment-sharp-friction
 model: two_link_arm.urdf
 duration_s: 30.0
@@ -19,7 +19,7 @@ trajectory:
 torque_limits_nm: [60.0, 15.0]
 # The shape of the lab's published testbed friction, scaled per joint (0.8729, 0.2705) by
 # examples/calibrate_friction.py so that this run's steady-state RMS torques match the
-# paper's 14.34 and 1.19 N m (see README, "Friction"). The controller does not know it.
+# paper's 14.34 and 1.19 N m (see docs/equations.md, "Friction"). The controller does not know it.
 friction:
   stribeck_nm: [1.475, 0.1271]
   stribeck_fast_s_per_rad: [20.0, 20.0]
@@ -52,7 +52,7 @@ simulation:
 # The baselines' fair gains on this friction, found by `satrise-drake tune --controller NAME
 # --scenario paper-experiment-sharp-friction`: the lowest steady-state RMS error with each
 # joint's linearised loop no faster than the saturated RISE law's with the paper's gains (45.3
-# and 26.8 rad/s); see README, "Fair gains".
+# and 26.8 rad/s); see docs/comparison.md, "Fair gains".
 pid_antiwindup:
   # poles (s + w)^3, w = 45.26 and 26.84 rad/s
   kp: [5894.01, 174.288]

@@ -3,7 +3,7 @@
 # |tau_1| <= 60, |tau_2| <= 15 N m, with the paper's gains.
 #
 # The friction's levels are the lab's published testbed shape scaled to reproduce the paper's
-# RMS torques (README, "Friction"); its rates were never published. They are chosen so that the
+# RMS torques (docs/equations.md, "Friction"); its rates were never published. They are chosen so that the
 # paper's own hypotheses hold: section VI states that its friction satisfies Assumption 1 and
 # that the gains meet the sufficient condition (24). With Coulomb and Stribeck rates 5 and
 # 1.25 s/rad, the friction's rate of change near a velocity reversal is about 190 rad/s^3 on
@@ -23,7 +23,7 @@ trajectory:
 torque_limits_nm: [60.0, 15.0]
 # The shape of the lab's published testbed friction, scaled per joint (0.8729, 0.2705) by
 # examples/calibrate_friction.py so that this run's steady-state RMS torques match the
-# paper's 14.34 and 1.19 N m (see README, "Friction"). The controller does not know it.
+# paper's 14.34 and 1.19 N m (see docs/equations.md, "Friction"). The controller does not know it.
 friction:
   stribeck_nm: [1.475, 0.1271]
   stribeck_fast_s_per_rad: [5.0, 5.0]
@@ -55,8 +55,8 @@ simulation:
   log_period_s: 1.0e-3
 # The baselines' fair gains, found by `satrise-drake tune --controller NAME` (its compass
 # search): the lowest steady-state RMS error with each joint's linearised loop no faster than
-# the saturated RISE law's with the paper's gains (45.3 and 26.8 rad/s); see README, "Fair
-# gains".
+# the saturated RISE law's with the paper's gains (45.3 and 26.8 rad/s); see docs/comparison.md,
+# "Fair gains".
 pid_antiwindup:
   # poles (s + w)^3, w = 45.26 and 26.84 rad/s
   kp: [5894.01, 174.288]

@@ -229,7 +229,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="steady state from this time [s] (default: the scenario's, 10)")
     reg.add_argument("--switch-resolution", type=_positive_float, default=1e-3, metavar="S",
                      help="witness switch resolution for these runs [s] (default 1e-3: enough "
-                          "to classify, README 'Studies')")
+                          "to classify, docs/studies.md)")
     cluster_options(reg)
 
     mar = commands.add_parser(

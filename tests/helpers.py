@@ -7,7 +7,7 @@ import pytest
 
 from satrise_drake.cli import main
 
-# The keys summary.json must have, exactly (README, "What the experiment gives").
+# The keys summary.json must have, exactly (docs/getting-started.md, "Scenarios").
 SUMMARY_KEYS = {
     "controller", "scenario", "duration_s", "steady_state_from_s", "rms_error_deg",
     "rms_torque_nm", "max_abs_torque_nm", "final_abs_error_deg", "sign_switch_events",

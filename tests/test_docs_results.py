@@ -32,7 +32,7 @@ def test_the_pages_are_found():
     names = {p.relative_to(DOCS).as_posix() for p in PAGES}
     for page in ("index.md", "getting-started.md", "experiment.md", "comparison.md",
                  "ranking.md", "hardware.md", "margins.md", "robustness.md", "studies.md",
-                 "performance.md", "equations.md", "contributing.md", "own-arm.md", "api.md",
+                 "performance.md", "equations.md", "contributing.md", "own-arm.md", "api/index.md",
                  "notebooks/own_diagram.md"):
         assert page in names
 
@@ -159,3 +159,20 @@ def test_the_port_diagram_is_an_svg_of_its_ports():
     assert svg.count("<line") == 3
     with pytest.raises(ValueError, match="unknown keys"):
         pydrake_system.parse_block("name: X\ninputs: [a]")
+
+
+@pytest.mark.parametrize(("controller", "block"), [("pid-antiwindup", "pid_antiwindup"),
+                                                   ("adaptive-bounded", "adaptive_bounded")])
+def test_the_shipped_baseline_gains_are_the_stored_searches(controller, block):
+    """The documentation says the scenario's baseline gains are `tune`'s: the best feasible
+    trial of the stored search equals the shipped block to its six digits."""
+    rows = results.load(f"tune/{controller}/history.parquet")
+    best = min((r for r in rows if r["feasible"]), key=lambda r: r["value"])
+    shipped = getattr(load_scenario("paper-experiment"), block)
+    compared = 0
+    for key, value in best.items():
+        name, _, index = key.partition("[")
+        if index and name in vars(shipped) and " " not in key:
+            assert float(f"{value:.6g}") == getattr(shipped, name)[int(index[:-1])], key
+            compared += 1
+    assert compared >= 6

@@ -40,8 +40,8 @@ def test_paper_experiment_reaches_steady_state(paper_run):
     s = paper_run.summary
     assert s.all_finite
     assert np.all(np.array(s.max_abs_torque_nm) <= [60.0, 15.0])
-    # Steady-state RMS over 10..14 s: 0.00110 / 0.00068 deg (README: 0.0010 / 0.00075 over
-    # 10..30 s); a regression that doubled the error, or lost the switching, fails here.
+    # Steady-state RMS over 10..14 s: 0.00110 / 0.00068 deg (docs/results/paper/summary.json:
+    # 0.0010 / 0.00075 over 10..30 s); a regression that doubled the error, or lost the switching, fails here.
     np.testing.assert_allclose(s.rms_error_deg, [0.00110, 0.00068], rtol=0.25)
     assert np.all(np.array(s.final_abs_error_deg) < 0.005), s.final_abs_error_deg
     np.testing.assert_allclose(s.rms_torque_nm, PAPER_RMS_TORQUE, rtol=0.15)

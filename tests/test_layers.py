@@ -1,5 +1,5 @@
 """The layers import one way: systems, assembly, runs, then outputs and studies, then the
-command line (README, "Layout"); the benchmark may use them all."""
+command line (docs/contributing.md, "Layout, in detail"); the benchmark may use them all."""
 
 import ast
 import pathlib

@@ -213,7 +213,7 @@ def test_the_fair_gain_bound_is_the_closed_forms():
 
 def test_the_paper_loops_margins_without_friction_are_the_hand_formulas():
     """At rest, without friction, broken at the law's output u, each joint's loop is
-    C(s)/s^2 of the README's hand calculation:
+    C(s)/s^2 of the hand calculation of docs/margins.md:
     L = gamma1 k ((s + alpha1)(s + gamma2) + 1) / (s^3 (s + gamma1 + gamma2))."""
     scenario = apply_overrides(load_scenario("paper-experiment"), {
         "trajectory": {"amplitude_deg": [0.0, 0.0], "offset_deg": [0.0, 0.0]},

@@ -378,14 +378,16 @@ def _cases(robustness_file: str) -> list[tuple[str, dict]]:
 
 def table_cases(robustness_file: str) -> Table:
     """The robustness matrix: per case and controller, the errors, the largest torque
-    against what the actuators deliver, and the verdicts."""
+    against what the actuators deliver, and the verdicts; the case's best (lowest summed
+    error) in bold."""
     header = ["case", "controller", "error joint 1 [deg]", "error joint 2 [deg]",
               "max torque [N m]", "actuator limits [N m]", "all finite", "within limits"]
     rows = []
     for case, entry in _cases(robustness_file):
         limits = _pair(entry["actuator_limits_nm"], 0)
         for name, s in entry["controllers"].items():
-            rows.append([case, _label(name), _f(s["rms_error_deg"][0], 4),
+            rows.append([case, _bold_if(_label(name), name == entry.get("best")),
+                         _f(s["rms_error_deg"][0], 4),
                          _f(s["rms_error_deg"][1], 4), _pair(s["max_abs_torque_nm"], 1),
                          limits, str(s["all_finite"]), str(s["within_limits"])])
         for name, reason in entry.get("refused", {}).items():

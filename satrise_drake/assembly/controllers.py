@@ -6,7 +6,7 @@ applied), its label and place in tables, the scenario field that holds its block
 unpack the outputs that a run logs, its sign-switch counts, the section VI hardware figures
 when the paper has them, and the coordinates in which its gains are tuned. ``compare``,
 ``robustness``, ``sweep``, ``tune``, the reports and the command line all iterate the
-registry, so a new controller is one ``register_controller`` call (README, "Contributing")::
+registry, so a new controller is one ``register_controller`` call (docs/contributing.md)::
 
     register_controller(ControllerSpec(
         name="computed-torque", label="computed-torque PD", make=make_my_controller,

@@ -1,4 +1,4 @@
-"""Coordinates in which the baselines' gains are searched fairly (README, "Fair gains").
+"""Coordinates in which the baselines' gains are searched fairly (docs/comparison.md, "Fair gains").
 
 "Each controller was tuned to achieve the best possible performance, given the saturation
 bounds." In an ideal simulation any baseline improves with more gain without end, so gains

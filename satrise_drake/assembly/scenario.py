@@ -98,8 +98,7 @@ def _simulation_config(simulator: dict, switch_resolution_s: float,
 
 @dataclass
 class SensorConfig:
-    """The measurement chain of a sampled loop, as the authors' real-time program had it (README,
-    "The loop as it ran on hardware"); each part optional."""
+    """The measurement chain of a sampled loop, as the authors' real-time program had it (docs/hardware.md); each part optional."""
 
     # Encoder counts per revolution (614,400 on the testbed); 0 = exact positions.
     encoder_counts_per_rev: float = 0.0

@@ -1,6 +1,6 @@
 """Sensors of the hardware loop: encoders, noise, velocity estimation (the authors' real-time
 program: 614,400 counts per revolution, backward difference through a second-order low-pass;
-README, "The loop as it ran on hardware").
+docs/hardware.md).
 
 Each is a small Drake system on a state-shaped signal ``[q, q']`` (size 2n), so they chain:
 plant state -> ``PositionNoise`` -> ``EncoderQuantizer`` -> ``BackwardDifferenceVelocity``
