@@ -97,7 +97,20 @@ def _skip_template_machinery(app, what, name, obj, skip, options):
     return None
 
 
+def _constructor_signature(app, what, name, obj, options, signature, return_annotation):
+    """A TemplateSystem's class is built by ``_construct`` (its ``__init__`` takes anything):
+    show that signature, without ``self`` and Drake's ``converter``."""
+    import inspect
+
+    if what == "class" and signature == "(*args, **kwargs)" and hasattr(obj, "_construct"):
+        sig = inspect.signature(obj._construct)
+        parameters = [p for n, p in sig.parameters.items() if n not in ("self", "converter")]
+        return str(sig.replace(parameters=parameters, return_annotation=sig.empty)), None
+    return None
+
+
 def setup(app):
     _plain_template_names()
+    app.connect("autodoc-process-signature", _constructor_signature)
     app.connect("autodoc-skip-member", _skip_template_machinery)
     app.connect("build-finished", _copy_notebook_pages)

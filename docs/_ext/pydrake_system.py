@@ -21,8 +21,6 @@ from __future__ import annotations
 from html import escape
 
 import yaml
-from docutils import nodes
-from docutils.parsers.rst import Directive
 
 # Layout in SVG user units (about pixels at 100 % zoom).
 _ROW = 26            # height per port row
@@ -107,22 +105,25 @@ def render_text(name: str, inputs: list[str], outputs: list[str]) -> str:
     return "\n".join(lines)
 
 
-class PydrakeSystemDirective(Directive):
-    has_content = True
-
-    def run(self):
-        try:
-            name, inputs, outputs = parse_block("\n".join(self.content))
-        except (ValueError, yaml.YAMLError) as error:
-            raise self.error(str(error)) from None
-        # Raw nodes reach only the builders of their format: HTML gets the SVG, text the
-        # plain form.
-        svg = render_svg(name, inputs, outputs)
-        return [nodes.raw("", f'<div class="pydrake-system-diagram">{svg}</div>',
-                          format="html"),
-                nodes.raw("", render_text(name, inputs, outputs) + "\n", format="text")]
-
-
 def setup(app):
+    # docutils only here: the drawing above is used (and tested) without Sphinx.
+    from docutils import nodes
+    from docutils.parsers.rst import Directive
+
+    class PydrakeSystemDirective(Directive):
+        has_content = True
+
+        def run(self):
+            try:
+                name, inputs, outputs = parse_block("\n".join(self.content))
+            except (ValueError, yaml.YAMLError) as error:
+                raise self.error(str(error)) from None
+            # Raw nodes reach only the builders of their format: HTML gets the SVG, text the
+            # plain form.
+            svg = render_svg(name, inputs, outputs)
+            return [nodes.raw("", f'<div class="pydrake-system-diagram">{svg}</div>',
+                              format="html"),
+                    nodes.raw("", render_text(name, inputs, outputs) + "\n", format="text")]
+
     app.add_directive("pydrake_system", PydrakeSystemDirective)
     return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}

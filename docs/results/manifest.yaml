@@ -32,3 +32,5 @@ bench: python -m satrise_drake.bench
 bench/results-4fbc3e2.json: python -m satrise_drake.bench, run at commit 4fbc3e2 (before the loop was made fast; kept for comparison)
 own-arm/published_arm.urdf: satrise-drake urdf --p 3.473 0.196 0.242 --out docs/results/own-arm/published_arm.urdf
 own-arm/run: satrise-drake simulate --scenario docs/results/own-arm/published-arm.yaml --out docs/results/own-arm/run
+screenshots/notebook.png: sphinx-build -W -b html docs docs/_build/html && satrise-drake screenshot docs/_build/html/notebooks/own_diagram.html --out docs/results/screenshots/notebook.png --at 5 --size 1100x5600
+screenshots/api-systems.png: sphinx-build -W -b html docs docs/_build/html && satrise-drake screenshot docs/_build/html/api/systems.html --out docs/results/screenshots/api-systems.png --at 1 --size 1100x2400
