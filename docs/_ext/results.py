@@ -603,6 +603,10 @@ def setup(app):
         has_content = False
 
         def run(self):
+            env = self.state.document.settings.env
+            for f in self.arguments[1:]:
+                # A rerun that rewrites the file rebuilds the page.
+                env.note_dependency(str(RESULTS / f))
             try:
                 table, source = build_table(self.arguments[0], self.arguments[1:])
             except (ValueError, KeyError) as error:
@@ -624,6 +628,8 @@ def setup(app):
         messages = []
         try:
             aliases = page_aliases(Path(env.doc2path(env.docname)).read_text())
+            for f in aliases.values():
+                env.note_dependency(str((RESULTS / f).resolve()))
             value = evaluate(reference, aliases)
             if not shown_matches(shown, value):
                 messages.append(inliner.reporter.warning(
