@@ -110,8 +110,13 @@ def two_link_parameters(plant: MultibodyPlant) -> TwoLinkParameters:
         izz = mass * unit.get_moments()[2]
         terms.append((mass, float(np.hypot(com[0], com[1])), izz))
     (m1, lc1, i1), (m2, lc2, i2) = terms
-    return TwoLinkParameters(
-        p1=m1 * lc1 ** 2 + i1 + m2 * (l1 ** 2 + lc2 ** 2) + i2,
-        p2=m2 * lc2 ** 2 + i2,
-        p3=m2 * l1 * lc2,
-    )
+    return lumped_parameters(m1, lc1, i1, m2, lc2, i2, l1)
+
+
+def lumped_parameters(m1: float, lc1: float, i1: float, m2: float, lc2: float, i2: float,
+                      l1: float) -> TwoLinkParameters:
+    """``p1 = m1 lc1^2 + I1 + m2 (l1^2 + lc2^2) + I2``, ``p2 = m2 lc2^2 + I2``,
+    ``p3 = m2 l1 lc2`` of a planar two-link arm (masses, centres of mass from the joints,
+    inertias about the centres of mass and the joint axis, link 1's length)."""
+    return TwoLinkParameters(p1=m1 * lc1 ** 2 + i1 + m2 * (l1 ** 2 + lc2 ** 2) + i2,
+                             p2=m2 * lc2 ** 2 + i2, p3=m2 * l1 * lc2)

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from satrise_drake.assembly.arm import TwoLinkParameters
+from satrise_drake.assembly.arm import TwoLinkParameters, lumped_parameters
 
 # The convention of from_p: the shipped arm's link 1 length, masses and link 1 centre of mass
 # (models/two_link_arm.urdf), so from_p(1.05, 0.09, 0.01) is that arm. l2 only sizes the
@@ -175,25 +175,26 @@ class PlanarTwoLinkArm:
                    I1_xx_yy=I1_xx_yy, I2_xx_yy=I2_xx_yy)
 
     @property
+    def parameters(self) -> TwoLinkParameters:
+        """``(p1, p2, p3)`` (``lumped_parameters``), as ``two_link_parameters`` reads them
+        from a loaded plant."""
+        return lumped_parameters(self.m1, self.lc1, self.I1, self.m2, self.lc2, self.I2,
+                                 self.l1)
+
+    @property
     def p1(self) -> float:
         """``I1 + m1 lc1^2 + I2 + m2 (l1^2 + lc2^2)`` [kg m^2]."""
-        return self.I1 + self.m1 * self.lc1 ** 2 + self.I2 + self.m2 * (self.l1 ** 2
-                                                                        + self.lc2 ** 2)
+        return self.parameters.p1
 
     @property
     def p2(self) -> float:
         """``I2 + m2 lc2^2`` [kg m^2]."""
-        return self.I2 + self.m2 * self.lc2 ** 2
+        return self.parameters.p2
 
     @property
     def p3(self) -> float:
         """``m2 l1 lc2`` [kg m^2]."""
-        return self.m2 * self.l1 * self.lc2
-
-    @property
-    def parameters(self) -> TwoLinkParameters:
-        """``(p1, p2, p3)``, as ``two_link_parameters`` reads them from a loaded plant."""
-        return TwoLinkParameters(self.p1, self.p2, self.p3)
+        return self.parameters.p3
 
     def mass_matrix(self, q) -> np.ndarray:
         """The closed form ``M(q) = [[p1 + 2 p3 c2, p2 + p3 c2], [p2 + p3 c2, p2]]`` at

@@ -45,15 +45,22 @@ def regressor_bound(velocity_bound, acceleration_bound) -> np.ndarray:
     ])
 
 
+def feedforward_bound(velocity_bound, acceleration_bound, theta_lower,
+                      theta_upper) -> np.ndarray:
+    """The a-priori bound on the feedforward ``|Y_d theta_hat|_i``:
+    ``sum_j sup|Y_d,ij| max(|theta_lower_j|, |theta_upper_j|)`` per joint."""
+    theta_max = np.maximum(np.abs(np.asarray(theta_lower, dtype=float)),
+                           np.abs(np.asarray(theta_upper, dtype=float)))
+    return regressor_bound(velocity_bound, acceleration_bound) @ theta_max
+
+
 def feedback_amplitude_available(torque_limits, velocity_bound, acceleration_bound,
                                  theta_lower, theta_upper, margin: float = 0.999) -> np.ndarray:
     """What the a-priori bound leaves for the feedback amplitudes ``K_p + K_v`` under the
-    torque limits: ``margin (tau_max - sum_j sup|Y_d,ij| max(|theta_lower_j|,
-    |theta_upper_j|))`` per joint (``margin`` keeps the bound strictly below the limits)."""
-    theta_max = np.maximum(np.abs(np.asarray(theta_lower, dtype=float)),
-                           np.abs(np.asarray(theta_upper, dtype=float)))
-    feedforward = regressor_bound(velocity_bound, acceleration_bound) @ theta_max
-    return margin * (np.asarray(torque_limits, dtype=float) - feedforward)
+    torque limits: ``margin (tau_max - feedforward_bound)`` per joint (``margin`` keeps the
+    bound strictly below the limits)."""
+    return margin * (np.asarray(torque_limits, dtype=float) - feedforward_bound(
+        velocity_bound, acceleration_bound, theta_lower, theta_upper))
 
 
 @dataclass
@@ -186,8 +193,8 @@ class _AdaptiveBoundedTorque:
                                    desired_acceleration_bound)
         if any(b.shape != (2,) or np.any(b < 0) or not np.all(np.isfinite(b)) for b in bounds):
             raise ValueError("desired trajectory bounds must hold 2 finite numbers >= 0 each")
-        theta_max = np.maximum(np.abs(self._lower), np.abs(self._upper))
-        self._torque_bound = regressor_bound(*bounds) @ theta_max + self._kp + self._kv
+        self._torque_bound = (feedforward_bound(*bounds, self._lower, self._upper)
+                              + self._kp + self._kv)
         if np.any(self._torque_bound > limits):
             raise ValueError(
                 "adaptive controller: a-priori torque bound "

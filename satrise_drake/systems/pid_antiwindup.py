@@ -102,10 +102,6 @@ class _PidAntiWindup:
     def get_integral_output_port(self):
         return self._integral
 
-    def integrator_frozen(self, e1: np.ndarray, tau_c: np.ndarray) -> np.ndarray:
-        """True where the torque is saturated and e1 would drive it further (per joint)."""
-        return (np.abs(tau_c) >= self._limits) & (e1 * tau_c > 0)
-
     def _calc_terms(self, z: list, estimated: list, desired: list, extra: dict) -> PidTerms:
         """e1, eq. (5), and the unsaturated torque tau_c."""
         n, kp, ki, kd = self._n, self._kp_list, self._ki_list, self._kd_list
