@@ -90,7 +90,7 @@ def main(argv=None) -> int:
     shape = testbed_shape()
     scale = inverse_dynamics_scale(scenario, shape)
     print(f"inverse-dynamics scale of the testbed friction: {np.round(scale, 4)}")
-    gamma1 = np.asarray(scenario.saturated_rise.gains.gamma1)
+    gamma1 = np.asarray(scenario.controllers["saturated-rise"].gains.gamma1)
     for iteration in range(args.iterations + 1):
         friction = shape.scaled(scale)
         demand = np.max(np.abs(along_trajectory(scenario, friction)[2]), axis=0)

@@ -32,13 +32,13 @@ from satrise_drake.systems import DesiredTrajectory
 def velocity_error(scenario, cutoff_hz: float, seed: int) -> float:
     """RMS of ``v_hat - q_d'`` [rad/s] over ``t >= steady_state_from_s``, both joints."""
     scenario = copy.deepcopy(scenario)
-    scenario.sensors.velocity_filter_cutoff_hz = cutoff_hz
-    scenario.sensors.noise_seed = seed
-    n = len(scenario.initial_position_deg)
+    scenario.sensors["velocity_estimate"].filter_cutoff_hz = cutoff_hz
+    scenario.sensors["position_noise"].seed = seed
+    n = scenario.num_joints
     builder = DiagramBuilder()
     trajectory = builder.AddSystem(DesiredTrajectory(scenario.trajectory))
     signal = trajectory.get_desired_state_output_port()
-    for sensor in make_sensors(scenario, n):
+    for sensor in make_sensors(scenario):
         builder.AddSystem(sensor)
         builder.Connect(signal, sensor.get_input_port(0))
         signal = sensor.get_output_port(0)
@@ -62,11 +62,13 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=3)
     args = parser.parse_args()
     scenario = load_scenario(args.scenario)
-    if not scenario.control_period_s or not scenario.sensors.backward_difference_velocity:
-        raise SystemExit(f"scenario {args.scenario!r} has no sampled velocity estimate")
+    sensors = scenario.sensors
+    if not {"velocity_estimate", "position_noise", "encoder"} <= set(sensors):
+        raise SystemExit(f"scenario {args.scenario!r} has no sampled velocity estimate from "
+                         "noisy encoder counts")
     print(f"{args.scenario}: {scenario.control_period_s * 1e3:g} ms, "
-          f"{scenario.sensors.encoder_counts_per_rev:g} counts/rev, position noise "
-          f"{scenario.sensors.position_noise_std_rad:g} rad; RMS velocity error [rad/s]:")
+          f"{sensors['encoder'].counts_per_rev:g} counts/rev, position noise "
+          f"{sensors['position_noise'].std_rad:g} rad; RMS velocity error [rad/s]:")
     errors = {}
     for cutoff in args.cutoffs_hz:
         errors[cutoff] = float(np.mean([velocity_error(scenario, cutoff, seed)

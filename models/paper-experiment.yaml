@@ -31,19 +31,6 @@ friction:
   coulomb_nm: [7.376, 0.6357]
   coulomb_sharpness_s_per_rad: [5.0, 5.0]
   viscous_nm_s_per_rad: [4.626, 0.2976]
-saturated_rise:
-  gains:
-    alpha1: [6.2, 6.0]
-    alpha2: [8.0, 11.0]
-    alpha3: [45.0, 45.0]
-    gamma1: [52.0, 13.0]
-    gamma2: [22.0, 19.0]
-    beta: [3.8, 3.8]
-  projection:
-    coordinates: tanh
-    e_f_bound: .inf
-    v_bound: .inf
-  sign_mode: witness
 simulation:
   # Drake's SimulatorConfig.
   simulator:
@@ -53,22 +40,37 @@ simulation:
     use_error_control: true
   switch_resolution_s: 1.0e-4
   log_period_s: 1.0e-3
-# The baselines' fair gains, found by `satrise-drake tune --controller NAME` (its compass
-# search): the lowest steady-state RMS error with each joint's linearised loop no faster than
-# the saturated RISE law's with the paper's gains (45.3 and 26.8 rad/s); see docs/comparison.md,
-# "Fair gains".
-pid_antiwindup:
-  # poles (s + w)^3, w = 45.26 and 26.84 rad/s
-  kp: [5894.01, 174.288]
-  ki: [88930.4, 1559.22]
-  kd: [130.212, 6.49394]
-adaptive_bounded:
-  # slopes near zero: natural frequency 45.26 and 26.84 rad/s, critically damped
-  kp: [22.6281, 2.82389]
-  kv: [8.32442, 7.67612]
-  lambda_p: [86.8243, 20.5731]
-  lambda_v: [10.4281, 0.563995]
-  alpha: [100.0, 100.0]
-  gamma: [54.5982, 5.45982, 5.45982, 272.991, 27.2991]
-  theta_lower: [0.5, 0.045, 0.0, 0.0, 0.0]
-  theta_upper: [1.6, 0.135, 0.02, 10.0, 1.5]
+# The controllers' blocks, by registered name (a scenario states what it runs).
+controllers:
+  saturated-rise:
+    gains:
+      alpha1: [6.2, 6.0]
+      alpha2: [8.0, 11.0]
+      alpha3: [45.0, 45.0]
+      gamma1: [52.0, 13.0]
+      gamma2: [22.0, 19.0]
+      beta: [3.8, 3.8]
+    projection:
+      coordinates: tanh
+      e_f_bound: .inf
+      v_bound: .inf
+    sign_mode: witness
+  # The baselines' fair gains, found by `satrise-drake tune --controller NAME` (its compass
+  # search): the lowest steady-state RMS error with each joint's linearised loop no faster than
+  # the saturated RISE law's with the paper's gains (45.3 and 26.8 rad/s); see docs/comparison.md,
+  # "Fair gains".
+  pid-antiwindup:
+    # poles (s + w)^3, w = 45.26 and 26.84 rad/s
+    kp: [5894.01, 174.288]
+    ki: [88930.4, 1559.22]
+    kd: [130.212, 6.49394]
+  adaptive-bounded:
+    # slopes near zero: natural frequency 45.26 and 26.84 rad/s, critically damped
+    kp: [22.6281, 2.82389]
+    kv: [8.32442, 7.67612]
+    lambda_p: [86.8243, 20.5731]
+    lambda_v: [10.4281, 0.563995]
+    alpha: [100.0, 100.0]
+    gamma: [54.5982, 5.45982, 5.45982, 272.991, 27.2991]
+    theta_lower: [0.5, 0.045, 0.0, 0.0, 0.0]
+    theta_upper: [1.6, 0.135, 0.02, 10.0, 1.5]

@@ -31,6 +31,7 @@ cases:
   - name: sensor-fault
     # the encoders freeze for 50 ms in the steady state
     overrides:
-      sensor_fault:
-        position_freeze_start_s: 14.0
-        position_freeze_duration_s: 0.05
+      sensors:
+        position_freeze:
+          start_s: 14.0
+          duration_s: 0.05

@@ -128,11 +128,11 @@ def test_adaptive_bound_is_computed_and_enforced():
 def test_adaptive_bound_holds_and_estimates_stay_in_the_box_along_a_run():
     scenario = load_scenario()
     run = simulate(scenario, "adaptive-bounded", duration_s=6.0)
-    bound = adaptive(scenario.adaptive_bounded).torque_bound   # the scenario's tuned gains
+    bound = adaptive(scenario.controllers["adaptive-bounded"]).torque_bound   # the scenario's tuned gains
     assert np.all(bound <= LIMITS)
     assert run.summary.all_finite
     assert np.all(np.abs(run["u"]) <= bound + 1e-9)          # commanded torque
-    g = scenario.adaptive_bounded.arrays()
+    g = scenario.controllers["adaptive-bounded"].arrays()
     theta = run["theta_hat"]
     assert np.all(theta >= g["theta_lower"]) and np.all(theta <= g["theta_upper"])
     assert np.any(theta == g["theta_lower"]) or np.any(theta == g["theta_upper"])  # reached a face

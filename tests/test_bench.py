@@ -76,7 +76,7 @@ def test_reference_is_stored_and_renewed_with_the_scenario(tmp_path):
     again = reference_e1(scenario, "sampled", tmp_path, log=messages.append)
     np.testing.assert_array_equal(first, again)
     assert len(messages) == 1  # read back, not recomputed
-    scenario.saturated_rise.gains.beta = [4.0, 4.0]
+    scenario.controllers["saturated-rise"].gains.beta = [4.0, 4.0]
     reference_e1(scenario, "sampled", tmp_path, log=messages.append)
     assert "recomputing" in messages[1]
     with pytest.raises(ValueError, match="unknown reference family"):

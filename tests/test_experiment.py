@@ -12,14 +12,14 @@ PAPER_RMS_TORQUE = np.array([14.3363, 1.1883])
 
 def test_literal_law_escapes_in_milliseconds_and_the_projection_does_not():
     scenario = load_scenario()
-    scenario.saturated_rise.projection = StateProjection(coordinates="raw")  # literal (8), (12)
+    scenario.controllers["saturated-rise"].projection = StateProjection(coordinates="raw")  # literal (8), (12)
     literal = simulate(scenario, duration_s=0.05, chunk_s=0.005)
     assert not literal.summary.all_finite
     assert literal.failure and "t = 0.00" in literal.failure  # within the first 10 ms
     assert literal.summary.duration_s < 0.01
 
     for projection in (StateProjection("tanh"), StateProjection("raw", e_f_bound=2.0, v_bound=3.0)):
-        scenario.saturated_rise.projection = projection
+        scenario.controllers["saturated-rise"].projection = projection
         run = simulate(scenario, duration_s=0.05, chunk_s=0.005)
         assert run.summary.all_finite and run.failure is None
         assert np.all(np.abs(run["u"]) <= [52.0, 13.0])
@@ -55,7 +55,7 @@ def test_paper_experiment_reaches_steady_state(paper_run):
 def test_plain_sign_form_agrees_with_the_witness_form():
     scenario = load_scenario()
     witness = simulate(scenario, duration_s=1.5)
-    scenario.saturated_rise.sign_mode = "plain"
+    scenario.controllers["saturated-rise"].sign_mode = "plain"
     plain = simulate(scenario, duration_s=1.5)
     assert plain.summary.all_finite
     assert plain.summary.sign_switch_events[0] > 0

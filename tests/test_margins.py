@@ -15,8 +15,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import DiscreteTimeDelay, MatrixGain
 
 from satrise_drake.assembly.experiment import build_experiment
-from satrise_drake.assembly.gain_space import loop_speed_bound
-from satrise_drake.assembly.linearization import joint_poles, linearize
+from satrise_drake.assembly.gain_space import joint_poles, loop_speed_bound
+from satrise_drake.assembly.linearization import linearize
 from satrise_drake.assembly.scenario import apply_overrides, load_scenario
 from satrise_drake.runs.margins import linear_scenario, margins_of, scenario_margins
 from satrise_drake.runs.simulate import make_simulator
@@ -205,7 +205,7 @@ def test_the_fair_gain_bound_is_the_closed_forms():
     scenario = load_scenario("paper-experiment")
     poles = joint_poles(scenario)
     for from_diagram, closed_form in zip(poles, linearized_error_poles(
-            scenario.saturated_rise.gains)):
+            scenario.controllers["saturated-rise"].gains)):
         np.testing.assert_allclose(np.sort_complex(from_diagram), np.sort_complex(closed_form),
                                    rtol=1e-9)
     np.testing.assert_allclose(loop_speed_bound(scenario, "rise"), [45.26, 26.84], atol=0.01)
@@ -219,7 +219,7 @@ def test_the_paper_loops_margins_without_friction_are_the_hand_formulas():
         "trajectory": {"amplitude_deg": [0.0, 0.0], "offset_deg": [0.0, 0.0]},
         "initial_position_deg": [0.0, 0.0], "duration_s": 0.2, "steady_state_from_s": 0.1})
     result = scenario_margins(scenario, break_at="control", points=1, without_friction=True)
-    g = scenario.saturated_rise.gains
+    g = scenario.controllers["saturated-rise"].gains
     for i, margins in enumerate(result.margins[0]):
         a1, a2, a3, g1, g2 = (getattr(g, k)[i] for k in ("alpha1", "alpha2", "alpha3", "gamma1",
                                                           "gamma2"))

@@ -76,9 +76,9 @@ def test_disturbance_reaches_the_plant():
     scenario.friction = scenario.friction.scaled([0.0, 0.0])
     scenario.initial_position_deg = [0.0, 0.0]
     scenario.trajectory.ramp_per_s3 = [0.0, 0.0]   # q_d = 0: the arm is pushed only by d
-    scenario.pid_antiwindup.kp = [0.0, 0.0]
-    scenario.pid_antiwindup.ki = [0.0, 0.0]
-    scenario.pid_antiwindup.kd = [0.0, 0.0]
+    scenario.controllers["pid-antiwindup"].kp = [0.0, 0.0]
+    scenario.controllers["pid-antiwindup"].ki = [0.0, 0.0]
+    scenario.controllers["pid-antiwindup"].kd = [0.0, 0.0]
     run = simulate(scenario, "pid-antiwindup", duration_s=0.2)
     # M q'' = (0, 2): q'' = M^-1 (0, 2), from rest, with q2 = 0 for the mass matrix
     m = np.array([[1.07, 0.10], [0.10, 0.09]])

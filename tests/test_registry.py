@@ -9,7 +9,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from satrise_drake import ControllerSpec, compare, register_controller, simulate
 from satrise_drake.assembly import controller_names, load_scenario, unregister_controller
-from satrise_drake.assembly.controllers import controller_label, gain_space
+from satrise_drake.assembly.registry import controller_label, gain_space
 from satrise_drake.outputs.comparison import write_comparison
 from satrise_drake.outputs.robustness import write_robustness
 from satrise_drake.runs.robustness import load_cases, robustness

@@ -11,10 +11,10 @@ def test_default_scenario_is_the_paper_experiment():
     assert scenario.initial_position_deg == [360.0, -180.0]
     assert scenario.torque_limits_nm == [60.0, 15.0]
     assert scenario.duration_s == 30.0 and scenario.steady_state_from_s == 10.0
-    g = scenario.saturated_rise.gains
+    g = scenario.controllers["saturated-rise"].gains
     assert (g.gamma1, g.gamma2, g.beta) == ([52.0, 13.0], [22.0, 19.0], [3.8, 3.8])
     assert (g.alpha1, g.alpha2, g.alpha3) == ([6.2, 6.0], [8.0, 11.0], [45.0, 45.0])
-    assert math.isinf(scenario.saturated_rise.projection.v_bound)
+    assert math.isinf(scenario.controllers["saturated-rise"].projection.v_bound)
 
 
 def write(tmp_path, text):
@@ -25,7 +25,7 @@ def write(tmp_path, text):
 
 def test_user_file_overrides_defaults(tmp_path):
     scenario = load_scenario(write(tmp_path, "duration_s: 2.5\nsaturated_rise:\n  sign_mode: plain\n"))
-    assert scenario.duration_s == 2.5 and scenario.saturated_rise.sign_mode == "plain"
+    assert scenario.duration_s == 2.5 and scenario.controllers["saturated-rise"].sign_mode == "plain"
     assert scenario.initial_position_deg == [360.0, -180.0]
 
 

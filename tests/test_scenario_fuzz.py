@@ -18,7 +18,7 @@ import pytest
 import yaml
 from helpers import require, run_cli
 
-from satrise_drake.assembly.controllers import controller_names
+from satrise_drake.assembly.registry import controller_names
 from satrise_drake.assembly.scenario import load_scenario, scenario_path
 
 hypothesis = require("hypothesis")

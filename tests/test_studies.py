@@ -8,7 +8,7 @@ import pytest
 from helpers import require, run_cli
 
 from satrise_drake.assembly import load_scenario
-from satrise_drake.assembly.controllers import gain_space
+from satrise_drake.assembly.registry import gain_space
 from satrise_drake.assembly.scenario import apply_overrides, load_gains_file
 from satrise_drake.runs.simulate import Runner, simulate
 from satrise_drake.studies.parameters import Parameter, apply_value, cases
@@ -180,10 +180,10 @@ def test_the_shipped_pid_is_a_triple_pole_at_the_rise_loop_speed():
     m11, m12, m22 = p.p1 + 2 * p.p3 * c2, p.p2 + p.p3 * c2, p.p2
     det = m11 * m22 - m12 ** 2
     m = np.array([np.min(det / m22), np.min(det / m11)])
-    w = _rise_loop_speed(scenario.saturated_rise.gains)
-    np.testing.assert_allclose(scenario.pid_antiwindup.kd, 3 * m * w, rtol=1e-4)
-    np.testing.assert_allclose(scenario.pid_antiwindup.kp, 3 * m * w ** 2, rtol=1e-4)
-    np.testing.assert_allclose(scenario.pid_antiwindup.ki, m * w ** 3, rtol=1e-4)
+    w = _rise_loop_speed(scenario.controllers["saturated-rise"].gains)
+    np.testing.assert_allclose(scenario.controllers["pid-antiwindup"].kd, 3 * m * w, rtol=1e-4)
+    np.testing.assert_allclose(scenario.controllers["pid-antiwindup"].kp, 3 * m * w ** 2, rtol=1e-4)
+    np.testing.assert_allclose(scenario.controllers["pid-antiwindup"].ki, m * w ** 3, rtol=1e-4)
     # and the gain space's centre is that point
     gains = gain_space(scenario, "pid-antiwindup").gains(np.zeros(6))
     np.testing.assert_allclose(gains.kp, 3 * m * w ** 2, rtol=1e-4)
@@ -221,7 +221,7 @@ def test_tune_writes_a_gains_file_that_simulate_and_compare_accept(tmp_path, cap
     gains = load_gains_file(str(out / "gains.yaml"))
     assert set(gains) == {"pid_antiwindup"} and len(gains["pid_antiwindup"]["kp"]) == 2
     tuned = apply_overrides(load_scenario(), gains)
-    assert tuned.pid_antiwindup.kp == pytest.approx(gains["pid_antiwindup"]["kp"])
+    assert tuned.controllers["pid-antiwindup"].kp == pytest.approx(gains["pid_antiwindup"]["kp"])
     assert (out / "history.parquet").exists() and "3 trials" in (out / "tune.md").read_text()
     code, err = _cli(capsys, ["simulate", "--controller", "pid-antiwindup", "--gains",
                                   str(out / "gains.yaml"), "--duration", "0.2", "--steady-from", "0.1", "--out",

@@ -11,31 +11,27 @@ cases:
   - name: sampling-only
     # 1 kHz sampling and the hold, exact positions and velocities
     overrides:
-      sensors:
-        encoder_counts_per_rev: 0.0
-        backward_difference_velocity: false
-        velocity_filter_cutoff_hz: 0.0
-        position_noise_std_rad: 0.0
+      sensors: {encoder: null, position_noise: null, velocity_estimate: null}
   - name: counts-noise-no-filter
     # encoder counts and noise, velocity by backward difference without a filter
     overrides:
       sensors:
-        velocity_filter_cutoff_hz: 0.0
+        velocity_estimate: {filter_cutoff_hz: 0.0}
   - name: counts-no-filter
     # encoder counts without noise, backward difference without a filter
     overrides:
       sensors:
-        velocity_filter_cutoff_hz: 0.0
-        position_noise_std_rad: 0.0
+        velocity_estimate: {filter_cutoff_hz: 0.0}
+        position_noise: null
   - name: filter-100-hz
     overrides:
       sensors:
-        velocity_filter_cutoff_hz: 100.0
+        velocity_estimate: {filter_cutoff_hz: 100.0}
   - name: filter-150-hz
     overrides:
       sensors:
-        velocity_filter_cutoff_hz: 150.0
+        velocity_estimate: {filter_cutoff_hz: 150.0}
   - name: filter-200-hz
     overrides:
       sensors:
-        velocity_filter_cutoff_hz: 200.0
+        velocity_estimate: {filter_cutoff_hz: 200.0}

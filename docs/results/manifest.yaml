@@ -27,8 +27,8 @@ region/pid-antiwindup: satrise-drake region --controller pid-antiwindup --out do
 region/adaptive-bounded: satrise-drake region --controller adaptive-bounded --out docs/results/region/adaptive-bounded
 tune/pid-antiwindup: satrise-drake tune --controller pid-antiwindup --out docs/results/tune/pid-antiwindup
 tune/adaptive-bounded: satrise-drake tune --controller adaptive-bounded --out docs/results/tune/adaptive-bounded
-bench/settings.md: python -m satrise_drake.bench.settings
-bench: python -m satrise_drake.bench
+bench/settings.md: python -m satrise_drake.bench.settings --out docs/results/bench
+bench: python -m satrise_drake.bench --out docs/results/bench
 bench/results-4fbc3e2.json: python -m satrise_drake.bench, run at commit 4fbc3e2 (before the loop was made fast; kept for comparison)
 own-arm/published_arm.urdf: satrise-drake urdf --p 3.473 0.196 0.242 --out docs/results/own-arm/published_arm.urdf
 own-arm/run: satrise-drake simulate --scenario docs/results/own-arm/published-arm.yaml --out docs/results/own-arm/run

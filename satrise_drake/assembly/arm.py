@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import os
 import re
 from dataclasses import dataclass
@@ -31,6 +32,8 @@ def models_dir() -> str:
 
 def resolve_model_path(path: str) -> str:
     """An existing file: ``path`` as given, or relative to the shipped models folder."""
+    if not isinstance(path, str) or not path:
+        raise ValueError(f"a model must be a file name; got {path!r}")
     candidates = [path] if os.path.isabs(path) else [path, os.path.join(models_dir(), path)]
     for candidate in candidates:
         if os.path.isfile(candidate):
@@ -70,6 +73,23 @@ def load_arm(urdf_path: str, builder: DiagramBuilder | None = None) -> Multibody
             f"model {path!r} must have one actuated joint per degree of freedom with nq == nv; "
             f"got nq={plant.num_positions()}, nv={n}, actuators={plant.num_actuators()}")
     return plant
+
+
+@functools.lru_cache(maxsize=64)
+def _joint_count(path: str, modified_ns: int, size: int) -> int:
+    return load_arm(path).num_velocities()
+
+
+def model_joint_count(model: str) -> int:
+    """The degrees of freedom of ``model`` (``load_arm``'s plant), remembered per file
+    version, so resolving many scenarios of one arm parses it once.
+
+    Raises:
+        ValueError: as ``load_arm``.
+    """
+    path = resolve_model_path(model)
+    status = os.stat(path)
+    return _joint_count(path, status.st_mtime_ns, status.st_size)
 
 
 @dataclass(frozen=True)

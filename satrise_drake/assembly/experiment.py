@@ -1,34 +1,36 @@
 """A scenario's diagram: the arm, the controller, the sensors, the disturbance, wired by
-``add_tracking_loop``; and what of a scenario a built diagram takes from its Context."""
+``add_tracking_loop``; the controller's block a run uses; and what of a scenario a built
+diagram takes from its Context."""
 
 from __future__ import annotations
 
 import dataclasses
 import json
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from pydrake.multibody.tree import SpatialInertia, UnitInertia
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 
 from satrise_drake.assembly.arm import load_arm
-from satrise_drake.assembly.controllers import ControllerSpec, controller_spec
 from satrise_drake.assembly.loop import TrackingLoop, add_tracking_loop
+from satrise_drake.assembly.registry import (
+    DEFAULT_CONTROLLER,
+    ControllerSpec,
+    controller_spec,
+    registered_controllers,
+    registered_sensors,
+)
 from satrise_drake.assembly.scenario import Scenario, validate_scenario
 from satrise_drake.systems.disturbance import DisturbanceTorque
 from satrise_drake.systems.friction import JointFriction
-from satrise_drake.systems.sensors import (
-    BackwardDifferenceVelocity,
-    EncoderQuantizer,
-    PositionFreeze,
-    PositionNoise,
-)
 from satrise_drake.systems.trajectory import DesiredTrajectory
 
 
 @dataclass
 class Experiment:
-    """A built diagram of a scenario and its tracking loop."""
+    """A built diagram of a (resolved) scenario and its tracking loop."""
 
     scenario: Scenario
     controller_name: str
@@ -40,22 +42,78 @@ class Experiment:
         return controller_spec(self.controller_name)
 
 
-def build_experiment(scenario: Scenario, controller: str = "saturated-rise", *,
+def controller_block(scenario: Scenario, controller: str) -> tuple[Any, str]:
+    """The block ``controller`` runs with on ``scenario`` and where it came from: the
+    scenario's own (``"scenario"``), its spec's fair rule (``"fair rule"``) or the block's
+    defaults (``"defaults"``); validated for the scenario's joints.
+
+    Raises:
+        ValueError: one line: the controller does not apply to the arm, or its block does
+            not fit it (naming the field).
+    """
+    spec = controller_spec(controller)
+    reason = spec.applies_to(scenario)
+    if reason:
+        raise ValueError(f"controller {controller!r} does not apply: {reason}")
+    if spec.config_type is None:
+        return None, "none"
+    block, source = scenario.controllers.get(controller), "scenario"
+    if block is None and spec.fair_config is not None:
+        block, source = spec.fair_config(scenario), "fair rule"
+    if block is None:
+        block, source = spec.config_type(), "defaults"
+    try:
+        block.validate(scenario.num_joints)
+    except ValueError as error:
+        given = "" if source == "scenario" else f" ({source}: give the block)"
+        raise ValueError(f"scenario 'controllers.{controller}'{given}: {error}") from None
+    return block, source
+
+
+def applicable_controllers(scenario: Scenario) -> tuple[list[str], dict[str, str]]:
+    """The registered controllers that apply to ``scenario``'s arm, in table order, and
+    those that do not with the reason."""
+    names, left_out = [], {}
+    for spec in registered_controllers():
+        reason = spec.applies_to(scenario)
+        if reason:
+            left_out[spec.name] = reason
+        else:
+            names.append(spec.name)
+    return names, left_out
+
+
+def make_controller(scenario: Scenario, controller: str = DEFAULT_CONTROLLER):
+    """The (not yet added) system of ``controller`` on ``scenario``, with the block it runs
+    with (``controller_block``)."""
+    block, _ = controller_block(scenario, controller)
+    return controller_spec(controller).make(scenario, block)
+
+
+def with_controller_block(scenario: Scenario, controller: str) -> Scenario:
+    """``scenario`` (resolved) holding the block ``controller`` runs with
+    (``controller_block``), so that a run's scenario says what it ran."""
+    s = validate_scenario(scenario)
+    block, _ = controller_block(s, controller)
+    if block is not None:
+        s.controllers[controller] = block
+    return s
+
+
+def build_experiment(scenario: Scenario, controller: str = DEFAULT_CONTROLLER, *,
                      break_at: str | None = None, log: bool = True) -> Experiment:
     """Builds the closed loop of ``scenario`` with the named (registered) controller.
 
-    ``break_at`` (``"torque"`` or ``"state"``) builds the same diagram with the loop broken
-    there (``add_tracking_loop``); ``log=False`` leaves the loggers out. Either way the
-    diagram's state is laid out as the closed loop's, so a Context of one sets the other.
+    ``break_at`` (``"torque"``, ``"control"`` or ``"state"``) builds the same diagram with
+    the loop broken there (``add_tracking_loop``); ``log=False`` leaves the loggers out.
+    Either way the diagram's state is laid out as the closed loop's, so a Context of one
+    sets the other.
     """
-    validate_scenario(scenario)
+    scenario = with_controller_block(scenario, controller)
     spec = controller_spec(controller)
     builder = DiagramBuilder()
     plant = load_arm(scenario.model, builder)
     n = plant.num_velocities()
-    if n != len(scenario.initial_position_deg):
-        raise ValueError(f"scenario 'initial_position_deg' has {len(scenario.initial_position_deg)} "
-                         f"entries, the model {scenario.model!r} has {n} joints")
     if scenario.payload.mass_kg > 0 and not plant.HasBodyNamed(scenario.payload.link):
         raise ValueError(f"scenario 'payload.link': the model has no body named "
                          f"{scenario.payload.link!r}")
@@ -64,13 +122,13 @@ def build_experiment(scenario: Scenario, controller: str = "saturated-rise", *,
         raise ValueError(f"scenario 'controller_model' {scenario.controller_model!r} has "
                          f"{controller_plant.num_velocities()} joints, the model {n}")
     loop = add_tracking_loop(
-        builder, plant, spec.make(scenario),
+        builder, plant, spec.make(scenario, scenario.controllers.get(controller)),
         trajectory=DesiredTrajectory(scenario.trajectory),
         torque_limits=scenario.torque_limits_nm,
         controller_plant=controller_plant,
-        friction=JointFriction(scenario.friction),
+        friction=JointFriction(scenario.friction, num_joints=n),
         control_is_acceleration=spec.control_is_acceleration,
-        sensors=make_sensors(scenario, n),
+        sensors=make_sensors(scenario),
         control_period_s=scenario.control_period_s,
         disturbance=make_disturbance(scenario),
         actuator_limits=list(scenario.actuator_limits_nm),
@@ -89,28 +147,14 @@ def make_disturbance(scenario: Scenario) -> DisturbanceTorque | None:
     return DisturbanceTorque(config.sine_amplitude_nm, config.sine_frequency_rad_s,
                              config.step_amplitude_nm, config.step_start_s,
                              config.step_duration_s, sine_phase_rad=config.sine_phase_rad,
-                             num_joints=len(scenario.initial_position_deg))
+                             num_joints=scenario.num_joints)
 
 
-def make_sensors(scenario: Scenario, n: int) -> list:
-    """The scenario's sensor chain: a position fault, noise, encoder counts, then velocity
-    estimation."""
-    config, period = scenario.sensors, scenario.control_period_s
-    sensors = []
-    fault = scenario.sensor_fault
-    if fault.position_freeze_duration_s > 0:
-        sensors.append(PositionFreeze(n, fault.position_freeze_start_s,
-                                      fault.position_freeze_duration_s, period or 1e-3))
-    if config.position_noise_std_rad:
-        sensors.append(PositionNoise(n, config.position_noise_std_rad, period,
-                                     seed=int(config.noise_seed)))
-    if config.encoder_counts_per_rev:
-        sensors.append(EncoderQuantizer(n, config.encoder_counts_per_rev))
-    if config.backward_difference_velocity:
-        sensors.append(BackwardDifferenceVelocity(
-            n, period, cutoff_hz=config.velocity_filter_cutoff_hz or None,
-            damping=config.velocity_filter_damping))
-    return sensors
+def make_sensors(scenario: Scenario) -> list:
+    """The scenario's sensor chain, from the plant, in the registry's order."""
+    return [spec.make(scenario.sensors[spec.name], scenario.num_joints,
+                      scenario.control_period_s)
+            for spec in registered_sensors() if spec.name in scenario.sensors]
 
 
 # ----- what a built diagram takes from its Context --------------------------------------
@@ -173,8 +217,11 @@ def attach_payload(experiment: Experiment, context: Context, scenario: Scenario)
 
 
 def structure_key(scenario: Scenario, controller: str) -> str:
-    """What fixes the diagram of ``scenario`` with ``controller``: every field outside
-    ``CONTEXT_FIELDS``, as text (equal keys: one diagram serves both)."""
+    """What fixes the diagram of ``scenario`` (resolved, with ``controller``'s block) with
+    ``controller``: every field outside ``CONTEXT_FIELDS``, as text (equal keys: one diagram
+    serves both)."""
     fields = {key: value for key, value in dataclasses.asdict(scenario).items()
               if key not in CONTEXT_FIELDS}
+    # The other controllers' blocks do not enter this diagram.
+    fields["controllers"] = {controller: fields["controllers"].get(controller)}
     return json.dumps({"controller": controller, "scenario": fields}, sort_keys=True, default=str)

@@ -1,70 +1,134 @@
-"""Coordinates in which the baselines' gains are searched fairly (docs/comparison.md, "Fair gains").
+"""Fair gains: the coordinates in which the baselines' gains are searched, and the loop-speed
+bound that makes a comparison fair (docs/comparison.md, "Fair gains").
 
 "Each controller was tuned to achieve the best possible performance, given the saturation
 bounds." In an ideal simulation any baseline improves with more gain without end, so gains
 are searched at equal loop speed: each joint's linearised closed loop may be no faster than
-the saturated RISE law's with the paper's gains (the largest ``|pole|`` of its loop, linearised
-from the scenario's Drake diagram by ``joint_poles``), or, with ``speed="hardware"``, than
-half the 1 kHz rate.
-
-- PID, per joint: ``m s^3 + kd s^2 + kp s + ki = m (s + w1)(s^2 + 2 zeta w2 s + w2^2)``,
-  ``x = log(w1 / w_max, w2 / w_max, zeta)``;
-- adaptive, per joint: the feedback's slope near zero, ``kp lambda_p`` and ``kv lambda_v``,
-  gives ``m s^2 + kv lambda_v s + kp lambda_p`` of natural frequency ``w_n <= w_max`` and
-  damping ``zeta``; ``x = log(w_n / w_max, zeta)``, the logit of kp's share of the bounded
-  amplitude the a-priori bound leaves under the torque limit, log alpha, and the log of a
-  scale on the adaptation rates;
-
-with ``m_i`` the arm's effective inertia of joint i (its smallest ``1/(M^-1)_ii``).
+the saturated RISE law's with the scenario's gains (the largest ``|pole|`` of its loop,
+linearised from the scenario's Drake diagram by ``joint_poles``), or, with
+``speed="hardware"``, than half the 1 kHz rate. A controller's own module maps its search
+coordinates to its gains (a ``GainSpace`` subclass) with ``m_i``, the arm's effective inertia
+of joint i (``effective_inertia``).
 """
 
 from __future__ import annotations
 
-import math
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
 
 from satrise_drake.assembly.arm import load_arm
-from satrise_drake.assembly.linearization import joint_poles
+from satrise_drake.assembly.experiment import (
+    build_experiment,
+    set_context,
+    structure_key,
+    with_controller_block,
+)
+from satrise_drake.assembly.linearization import linear_scenario, linearize
+from satrise_drake.assembly.registry import DEFAULT_CONTROLLER
 from satrise_drake.assembly.scenario import Scenario
-from satrise_drake.systems.adaptive_bounded import AdaptiveGains, feedback_amplitude_available
-from satrise_drake.systems.pid_antiwindup import PidGains
-from satrise_drake.systems.trajectory import DesiredTrajectory
+from satrise_drake.systems.inertia_shaping import inertia_free_positions
 
 HARDWARE_SPEED_RAD_S = 500.0  # 0.5 / T at the hardware's 1 kHz
 SPEEDS = ("rise", "hardware")  # the loop-speed bounds of ``loop_speed_bound``
+# The inertia is searched over a grid of this many points per free coordinate while the grid
+# stays below GRID_LIMIT points; over that many seeded draws otherwise.
+GRID_POINTS, GRID_LIMIT = 73, 10_000
 
 
 def effective_inertia(scenario: Scenario) -> np.ndarray:
-    """``min_q 1 / (M^-1)_ii``: the inertia joint i feels with the other joint free."""
+    """``min_q 1 / (M^-1(q))_ii``: the inertia joint i feels with the other joints free, the
+    minimum over the arm's configurations (each free coordinate over its position limits,
+    or a full turn where it has none): a grid of ``GRID_POINTS`` per coordinate while small
+    enough (a planar two-link arm: exactly q2 over a turn), else seeded draws."""
     plant = load_arm(scenario.model)
     context = plant.CreateDefaultContext()
     n = plant.num_velocities()
+    lower = np.where(np.isfinite(plant.GetPositionLowerLimits()), plant.GetPositionLowerLimits(),
+                     -np.pi)
+    upper = np.where(np.isfinite(plant.GetPositionUpperLimits()), plant.GetPositionUpperLimits(),
+                     np.pi)
+    free = inertia_free_positions(plant)
+    if GRID_POINTS ** len(free) <= GRID_LIMIT:
+        axes = [np.linspace(lower[k], upper[k], GRID_POINTS) for k in free]
+        points = list(itertools.product(*axes))
+    else:
+        rng = np.random.default_rng(0)
+        points = rng.uniform(lower[free], upper[free], size=(GRID_LIMIT, len(free)))
     worst = np.full(n, np.inf)
-    for q_last in np.linspace(-np.pi, np.pi, 73):
-        plant.SetPositions(context, np.r_[np.zeros(n - 1), q_last])
+    q = np.zeros(plant.num_positions())
+    for point in points:
+        q[free] = point
+        plant.SetPositions(context, q)
         worst = np.minimum(worst, 1.0 / np.diag(np.linalg.inv(plant.CalcMassMatrix(context))))
     return worst
 
 
+def joint_poles(scenario: Scenario, controller: str = DEFAULT_CONTROLLER) -> list[np.ndarray]:
+    """Per joint, the poles of ``scenario``'s closed loop linearised at rest on the desired
+    trajectory's start (``e = 0``, the law's states 0), without friction, sensors, payload,
+    disturbance or model mismatch, in continuous time (``linear_scenario(nominal=True)``):
+    the loop the gains set.
+
+    There the arm is decoupled (``tau = M(q) u`` with ``u = 0`` and ``q' = 0``): each
+    joint's error obeys ``e1'' = -u_i``, and for the saturated RISE law these are the roots
+    of ``linearized_error_poles`` (eqs. (6), (8), (11), (12) linearised), here taken from
+    the Drake diagram itself. Each pole is assigned to the joint whose plant states carry
+    most of its eigenvector.
+    """
+    rest = linear_scenario(with_controller_block(scenario, controller), nominal=True)
+    key = structure_key(rest, controller)
+    if key not in _POLES:
+        _POLES[key] = _joint_poles(rest, controller)
+        while len(_POLES) > POLES_KEPT:
+            _POLES.pop(next(iter(_POLES)))
+    return [poles.copy() for poles in _POLES[key]]
+
+
+# joint_poles of the last few loops (a pure function of the loop's structure: the fair rule
+# of every case of a study is formed once).
+POLES_KEPT = 16
+_POLES: dict[str, list[np.ndarray]] = {}
+
+
+def _joint_poles(rest: Scenario, controller: str) -> list[np.ndarray]:
+    n = rest.num_joints
+    experiment = build_experiment(rest, controller, log=False, break_at="torque")
+    context = experiment.diagram.CreateDefaultContext()
+    set_context(experiment, context, rest)
+    model = linearize(experiment.diagram, context)
+    m = model.D.shape[0]
+    closed = model.A + model.B @ np.linalg.solve(np.eye(m) - model.D, model.C)
+    values, vectors = np.linalg.eig(closed)
+    plant = experiment.loop.plant.get_name()
+    rows = {k: int(name[len(plant) + 1: -1]) for k, name in enumerate(model.states)
+            if name.startswith(f"{plant}[")}
+    per_joint = [[] for _ in range(n)]
+    for value, vector in zip(values, vectors.T):
+        weight = np.zeros(n)
+        for k, index in rows.items():
+            weight[index % n] += abs(vector[k])
+        per_joint[int(np.argmax(weight))].append(value)
+    return [np.array(poles) for poles in per_joint]
+
+
 def loop_speed_bound(scenario: Scenario, speed: str = "rise") -> np.ndarray:
-    """Per joint, the fastest closed loop a baseline may have [rad/s]."""
+    """Per joint, the fastest closed loop a baseline may have [rad/s]: the saturated RISE
+    loop's (``"rise"``, ``joint_poles``) or half the 1 kHz rate (``"hardware"``)."""
     if speed == "rise":
-        return np.array([np.abs(p).max() for p in joint_poles(scenario, "saturated-rise")])
+        return np.array([np.abs(p).max() for p in joint_poles(scenario)])
     if speed == "hardware":
-        return np.full(len(scenario.initial_position_deg), HARDWARE_SPEED_RAD_S)
+        return np.full(scenario.num_joints, HARDWARE_SPEED_RAD_S)
     raise ValueError(f"speed must be one of {', '.join(SPEEDS)}; got {speed!r}")
 
 
 @dataclass
 class GainSpace:
     """A box of search coordinates ``x`` and the map from ``x`` to a controller's gains
-    (a subclass per controller writes ``_gains``)."""
+    (a subclass per controller writes ``_gains`` and, for the trial tables, ``columns``)."""
 
     controller: str
-    # The scenario field the gains go to.
-    field: str
     names: list[str]
     lower: np.ndarray
     upper: np.ndarray
@@ -79,72 +143,11 @@ class GainSpace:
     def _gains(self, x: np.ndarray):
         raise NotImplementedError
 
-
-@dataclass
-class PidGainSpace(GainSpace):
-    """``m s^3 + kd s^2 + kp s + ki = m (s + w1)(s^2 + 2 zeta w2 s + w2^2)`` per joint."""
-
-    def _gains(self, x: np.ndarray) -> PidGains:
-        m, w_max = self.inertia, self.w_max
-        w1, w2, zeta = w_max * np.exp(x[0:2]), w_max * np.exp(x[2:4]), np.exp(x[4:6])
-        return PidGains(kd=list(m * (w1 + 2 * zeta * w2)),
-                        kp=list(m * (2 * zeta * w1 * w2 + w2 ** 2)),
-                        ki=list(m * w1 * w2 ** 2))
+    def columns(self, gains) -> dict[str, float]:
+        """The searched gains as flat columns ``name[i]`` (a trial table's)."""
+        raise NotImplementedError
 
 
-@dataclass
-class AdaptiveGainSpace(GainSpace):
-    """Natural frequency and damping of the feedback's slopes, kp's share of the bounded
-    amplitude, alpha and a scale on the adaptation rates."""
-
-    # The feedback amplitude kp + kv the a-priori bound leaves under the limits.
-    available: np.ndarray | None = None
-
-    def _gains(self, x: np.ndarray) -> AdaptiveGains:
-        m, w_max = self.inertia, self.w_max
-        w, zeta = w_max * np.exp(x[0:2]), np.exp(x[2:4])
-        share = 1.0 / (1.0 + np.exp(-x[4:6]))
-        kp, kv = share * self.available, (1.0 - share) * self.available
-        stiffness, damping = m * w ** 2, 2 * zeta * w * m
-        base = AdaptiveGains()
-        return AdaptiveGains(kp=list(kp), kv=list(kv), lambda_p=list(stiffness / kp),
-                             lambda_v=list(damping / kv), alpha=[math.exp(x[6])] * 2,
-                             gamma=list(np.asarray(base.gamma) * math.exp(x[7])),
-                             theta_lower=base.theta_lower, theta_upper=base.theta_upper)
-
-
-def _two_joints(scenario: Scenario) -> None:
-    if len(scenario.initial_position_deg) != 2:
-        raise ValueError("the gain search is written for the two-link arm")
-
-
-def pid_gain_space(scenario: Scenario, speed: str = "rise") -> PidGainSpace:
-    """The PID's search box on ``scenario`` (two joints): ``x = log(w1 / w_max, w2 / w_max,
-    zeta)`` per joint."""
-    _two_joints(scenario)
-    return PidGainSpace(
-        "pid-antiwindup", "pid_antiwindup",
-        ["log w1/w_max [0]", "log w1/w_max [1]", "log w2/w_max [0]", "log w2/w_max [1]",
-         "log zeta [0]", "log zeta [1]"],
-        lower=np.log([0.02] * 4 + [0.2] * 2), upper=np.zeros(6),
-        start=np.log([0.5, 0.5, 0.5, 0.5, 0.7, 0.7]),
-        inertia=effective_inertia(scenario), w_max=loop_speed_bound(scenario, speed))
-
-
-def adaptive_gain_space(scenario: Scenario, speed: str = "rise") -> AdaptiveGainSpace:
-    """The adaptive law's search box on ``scenario`` (two joints)."""
-    _two_joints(scenario)
-    bounds = DesiredTrajectory(scenario.trajectory).derivative_bounds(scenario.duration_s)
-    box = AdaptiveGains()
-    available = feedback_amplitude_available(scenario.torque_limits_nm, bounds[1], bounds[2],
-                                             box.theta_lower, box.theta_upper)
-    return AdaptiveGainSpace(
-        "adaptive-bounded", "adaptive_bounded",
-        ["log w_n/w_max [0]", "log w_n/w_max [1]", "log zeta [0]", "log zeta [1]",
-         "logit kp share [0]", "logit kp share [1]", "log alpha", "log gamma scale"],
-        lower=np.concatenate([np.log([0.02] * 2 + [0.2] * 2), [-3.0, -3.0],
-                              [np.log(0.1), np.log(1e-3)]]),
-        upper=np.concatenate([np.zeros(4), [3.0, 3.0], [np.log(100.0), np.log(1e3)]]),
-        start=np.concatenate([np.log([0.5, 0.5, 0.7, 0.7]), [0.0, 0.0], [np.log(5.0), 0.0]]),
-        inertia=effective_inertia(scenario), w_max=loop_speed_bound(scenario, speed),
-        available=available)
+def per_joint_names(names: list[str], n: int) -> list[str]:
+    """``name [i]`` for each name and joint, name by name (a box's coordinate names)."""
+    return [f"{name} [{i}]" for name in names for i in range(n)]

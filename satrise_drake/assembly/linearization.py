@@ -20,6 +20,12 @@ Jacobians at a Context of the float diagram:
   discretisation of the linearised hybrid loop, up to the integration error of the flow and
   the trajectory's change over one period.
 
+The continuous branch is what Drake's ``FirstOrderTaylorApproximation`` computes, but that
+function refuses a Context holding both continuous and discrete state (Drake 1.51:
+"context.has_only_continuous_state() || is_discrete_system failed"), and the law's sign mode
+is discrete state; so the Jacobians are taken here, on the diagram converted once for all the
+operating points of a margins run. The sampled one-period map has no Drake counterpart.
+
 States that the input cannot reach and the output cannot see, and that nothing else reads
 (the constant states of Drake's ``SymbolicVectorSystem`` and the sign switch counters) are
 dropped.
@@ -33,6 +39,16 @@ import numpy as np
 from pydrake.autodiffutils import AutoDiffXd, InitializeAutoDiff
 from pydrake.systems.analysis import InitializeParams, ResetIntegratorFromFlags, Simulator_
 from pydrake.systems.framework import Context, System
+
+from satrise_drake.assembly.registry import sensor_spec
+from satrise_drake.assembly.scenario import (
+    DisturbanceConfig,
+    PayloadConfig,
+    Scenario,
+    validate_scenario,
+)
+from satrise_drake.systems.friction import FrictionParams
+from satrise_drake.systems.trajectory import DesiredTrajectory
 
 
 @dataclass
@@ -220,51 +236,29 @@ def _without_idle_states(model: LinearModel) -> LinearModel:
                        states=names, indices=model.indices[keep])
 
 
-def joint_poles(scenario, controller: str = "saturated-rise") -> list[np.ndarray]:
-    """Per joint, the poles of ``scenario``'s closed loop linearised at rest on the desired
-    trajectory's start (``e = 0``, the law's states 0), without friction, sensors, payload,
-    disturbance or model mismatch, in continuous time: the loop the paper's gains set.
-
-    There the arm is decoupled (``tau = M(q) u`` with ``u = 0`` and ``q' = 0``): each
-    joint's error obeys ``e1'' = -u_i``, and for the saturated RISE law these are the roots
-    of ``linearized_error_poles`` (eqs. (6), (8), (11), (12) linearised), here taken from
-    the Drake diagram itself. Each pole is assigned to the joint whose plant states carry
-    most of its eigenvector.
+def linear_scenario(scenario: Scenario, *, without_friction: bool = False,
+                    continuous: bool = False, nominal: bool = False) -> Scenario:
+    """``scenario`` as its loop is linearised: without the sensors that disturb the
+    measurement (their spec's ``disturbance``: the encoder's rounding, noise, a fault: not
+    dynamics, the rounding's derivative is zero almost everywhere); with
+    ``without_friction``, without the arm's friction; ``continuous``, as its continuous
+    counterpart (no control period, none of the sensors that need one); ``nominal``, all of
+    that and at rest on the desired trajectory's start, without disturbance, payload or
+    model mismatch (the loop the gains alone set, ``joint_poles``). Resolved.
     """
-    from satrise_drake.assembly.experiment import build_experiment, set_context
-    from satrise_drake.assembly.scenario import apply_overrides
-    from satrise_drake.systems.trajectory import DesiredTrajectory
-
-    n = len(scenario.initial_position_deg)
-    trajectory = DesiredTrajectory(scenario.trajectory)
-    q0, qdot0 = trajectory.derivatives(0.0, max_order=1)
-    zeros = [0.0] * n
-    rest = apply_overrides(scenario, {
-        "initial_position_deg": np.degrees(q0).tolist(),
-        "initial_velocity_deg_s": np.degrees(qdot0).tolist(),
-        "friction": {"stribeck_nm": zeros, "coulomb_nm": zeros, "viscous_nm_s_per_rad": zeros},
-        "control_period_s": 0.0,
-        "sensors": {"encoder_counts_per_rev": 0.0, "position_noise_std_rad": 0.0,
-                    "backward_difference_velocity": False, "velocity_filter_cutoff_hz": 0.0},
-        "sensor_fault": {"position_freeze_duration_s": 0.0},
-        "disturbance": {"sine_amplitude_nm": [], "sine_frequency_rad_s": [],
-                        "sine_phase_rad": [], "step_amplitude_nm": []},
-        "payload": {"mass_kg": 0.0}, "controller_inertia_scale": 1.0, "controller_model": "",
-        "actuator_limit_scale": 1.0})
-    experiment = build_experiment(rest, controller, log=False, break_at="torque")
-    context = experiment.diagram.CreateDefaultContext()
-    set_context(experiment, context, rest)
-    model = linearize(experiment.diagram, context)
-    m = model.D.shape[0]
-    closed = model.A + model.B @ np.linalg.solve(np.eye(m) - model.D, model.C)
-    values, vectors = np.linalg.eig(closed)
-    plant = experiment.loop.plant.get_name()
-    rows = {k: int(name[len(plant) + 1: -1]) for k, name in enumerate(model.states)
-            if name.startswith(f"{plant}[")}
-    per_joint = [[] for _ in range(n)]
-    for value, vector in zip(values, vectors.T):
-        weight = np.zeros(n)
-        for k, index in rows.items():
-            weight[index % n] += abs(vector[k])
-        per_joint[int(np.argmax(weight))].append(value)
-    return [np.array(poles) for poles in per_joint]
+    s = validate_scenario(scenario)
+    continuous = continuous or nominal
+    s.sensors = {name: block for name, block in s.sensors.items()
+                 if not (sensor_spec(name).disturbance or nominal
+                         or (continuous and sensor_spec(name).sampled_only))}
+    if continuous:
+        s.control_period_s = 0.0
+    if without_friction or nominal:
+        s.friction = FrictionParams.none().for_joints(s.num_joints)
+    if nominal:
+        q0, qdot0 = DesiredTrajectory(s.trajectory).derivatives(0.0, max_order=1)
+        s.initial_position_deg = np.degrees(q0).tolist()
+        s.initial_velocity_deg_s = np.degrees(qdot0).tolist()
+        s.disturbance, s.payload = DisturbanceConfig(), PayloadConfig()
+        s.controller_inertia_scale, s.controller_model, s.actuator_limit_scale = 1.0, "", 1.0
+    return validate_scenario(s)

@@ -123,9 +123,15 @@ def add_tracking_loop(
     limits = positive_limits("torque_limits", torque_limits, n)
     if trajectory.num_joints != n:
         raise ValueError(f"trajectory has {trajectory.num_joints} joints, the plant {n}")
-    if controller.get_input_port(0).size() != 2 * n:
-        raise ValueError(f"controller is sized for {controller.get_input_port(0).size() // 2} "
-                         f"joints, the plant has {n}")
+    for port in ("estimated_state", "desired_state"):
+        if not controller.HasInputPort(port):
+            raise ValueError(f"controller {controller.get_name()!r} has no input port {port!r}")
+        if controller.GetInputPort(port).size() != 2 * n:
+            raise ValueError(f"controller's {port!r} is sized for "
+                             f"{controller.GetInputPort(port).size() / 2:g} joints, the plant "
+                             f"has {n}")
+    if not controller.HasOutputPort("control"):
+        raise ValueError(f"controller {controller.get_name()!r} has no output port 'control'")
 
     if break_at is not None and break_at not in BREAK_POINTS:
         raise ValueError(f"break_at must be one of {', '.join(BREAK_POINTS)}; got {break_at!r}")

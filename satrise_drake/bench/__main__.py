@@ -1,8 +1,9 @@
 """``python -m satrise_drake.bench``: the speed benchmark (see ``variants.py``).
 
 Runs the paper scenario (30 s, saturated RISE) as each variant, one after another in this
-process, and writes ``results.json`` and ``results.md`` (default directory
-``docs/results/bench``, where the documentation's "Performance" page reads them).
+process, and writes ``results.json`` and ``results.md`` to ``--out`` (default ``out/bench``
+under the working directory; the documentation's "Performance" page reads those of
+``--out docs/results/bench``, docs/results/manifest.yaml).
 Times are reported as ratios to the peer's, measured in the same run: the machine is shared,
 so absolute times wander, ratios much less.
 """
@@ -10,6 +11,7 @@ so absolute times wander, ratios much less.
 from __future__ import annotations
 
 import argparse
+import importlib.metadata
 import json
 import os
 import platform
@@ -32,7 +34,12 @@ from satrise_drake.bench.variants import (
     reference_e1,
 )
 from satrise_drake.outputs.files import atomic_write_text
+from satrise_drake.studies.cluster import dask_client, run_tasks
+from satrise_drake.studies.parameters import Parameter
+from satrise_drake.studies.sweep import SweepConfig, check_sweep_config, sweep_tasks
 
+# Where the results go unless --out says.
+DEFAULT_OUT = "out/bench"
 # Beside --out: the benchmark of commit 4fbc3e2, before the loop's surroundings moved to C++.
 PREVIOUS = "results-4fbc3e2.json"
 
@@ -47,9 +54,7 @@ def machine() -> dict:
                 break
     except OSError:
         pass
-    import importlib.metadata
-
-    import scipy
+    import scipy  # the bench extra: the peer's solver
 
     try:
         drake = importlib.metadata.version("drake")
@@ -69,15 +74,12 @@ def sweep_throughput(scenario_name: str, cases: int = THROUGHPUT_CASES,
     """Runs per minute of one small sweep (``cases`` random initial conditions x the three
     controllers, ``duration_s`` each) on a LocalCluster of 1 and of 2 workers; the
     clusters' start-up is not timed."""
-    from satrise_drake.studies.cluster import dask_client, run_tasks
-    from satrise_drake.studies.parameters import Parameter
-    from satrise_drake.studies.sweep import SweepConfig, sweep_tasks
 
     config = SweepConfig(base=scenario_name, duration_s=duration_s,
                          steady_state_from_s=duration_s / 2, samples=cases, seed=1, parameters=[
                              Parameter(path="initial_position_deg[0]", uniform=[180.0, 540.0]),
                              Parameter(path="initial_position_deg[1]", uniform=[-360.0, 0.0])])
-    tasks = sweep_tasks(config)
+    tasks = sweep_tasks(config, check_sweep_config(config))
     out = {"runs": len(tasks), "run_duration_s": duration_s}
     for workers in (1, 2):
         with dask_client(workers=workers) as client:
@@ -185,8 +187,10 @@ def main(argv=None) -> int:
                         help="simulated seconds (default: the scenario's, 30 s)")
     parser.add_argument("--no-sweep", action="store_true",
                         help="skip the sweep throughput line (1 and 2 Dask workers)")
-    parser.add_argument("--out", default="docs/results/bench", type=Path,
-                        help="directory of results.json, results.md and the stored references")
+    parser.add_argument("--out", default=DEFAULT_OUT, type=Path,
+                        help="directory of results.json, results.md and the stored references "
+                             f"(default {DEFAULT_OUT}, under the working directory; the "
+                             "documentation's are docs/results/bench)")
     parser.add_argument("--previous", default=None,
                         help="an earlier results.json to set beside this run's table "
                              f"(default: {PREVIOUS} in --out, measured before the loop was "

@@ -3,12 +3,20 @@ and one controller evaluation. Each is the best of a few repeats (the machine is
 
 from __future__ import annotations
 
+import copy
 import time
 
 import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, Saturation
 
 from satrise_drake.assembly.arm import load_arm
+from satrise_drake.assembly.experiment import build_experiment, make_controller
 from satrise_drake.assembly.scenario import Scenario
+from satrise_drake.systems.friction import JointFriction
+from satrise_drake.systems.inertia_shaping import InertiaShaping
+from satrise_drake.systems.trajectory import DesiredTrajectory
 
 REPEATS = 7
 
@@ -37,8 +45,6 @@ def loop_derivative_cost_us(scenario: Scenario, *, samples: int = 2000) -> dict:
     ``CalcTimeDerivatives``. The plant alone has its actuation and applied-force inputs
     fixed; the loop evaluates everything that feeds them (trajectory, law, inertia shaping,
     saturation, friction)."""
-    from satrise_drake.assembly.experiment import build_experiment
-
     rng = np.random.default_rng(0)
     plant = load_arm(scenario.model)
     n = plant.num_velocities()
@@ -80,14 +86,6 @@ def _loop_step(scenario: Scenario, *, law=True, friction=True, trajectory=True, 
     """One derivative evaluation (a callable of the sample index) of the paper loop with the
     parts not wanted replaced by constant C++ sources: what each part costs is the
     difference (``loop_breakdown_us``)."""
-    from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import ConstantVectorSource, Saturation
-
-    from satrise_drake.assembly.controllers import controller_spec
-    from satrise_drake.systems.friction import JointFriction
-    from satrise_drake.systems.inertia_shaping import InertiaShaping
-    from satrise_drake.systems.trajectory import DesiredTrajectory
-
     builder = DiagramBuilder()
     plant = load_arm(scenario.model, builder)
     n = plant.num_velocities()
@@ -96,7 +94,7 @@ def _loop_step(scenario: Scenario, *, law=True, friction=True, trajectory=True, 
                if trajectory else builder.AddSystem(ConstantVectorSource(np.zeros(2 * n)))
                .get_output_port())
     if law:
-        controller = builder.AddSystem(controller_spec("saturated-rise").make(scenario))
+        controller = builder.AddSystem(make_controller(scenario))
         builder.Connect(state, controller.get_estimated_state_input_port())
         builder.Connect(desired, controller.get_desired_state_input_port())
         control = controller.get_control_output_port()
@@ -152,15 +150,10 @@ def controller_cost_us(scenario: Scenario, *, samples: int = 2000,
     Sampled: one sample (trapezoidal update, sign, held control) in a Simulator of the
     controller alone. Continuous: one derivative and one control evaluation after an input
     change (so nothing is served from the cache)."""
-    import copy
-
-    from pydrake.systems.analysis import Simulator
-
-    from satrise_drake.assembly.controllers import controller_spec
 
     sampled_scenario = copy.deepcopy(scenario)
     sampled_scenario.control_period_s = sampled_period_s
-    sampled = controller_spec("saturated-rise").make(sampled_scenario)
+    sampled = make_controller(sampled_scenario)
     context = sampled.CreateDefaultContext()
     x = np.array([0.1, -0.2, 0.5, 0.3])
     sampled.get_estimated_state_input_port().FixValue(context, x)
@@ -173,7 +166,7 @@ def controller_cost_us(scenario: Scenario, *, samples: int = 2000,
 
     continuous_scenario = copy.deepcopy(scenario)
     continuous_scenario.control_period_s = 0.0
-    continuous = controller_spec("saturated-rise").make(continuous_scenario)
+    continuous = make_controller(continuous_scenario)
     context = continuous.CreateDefaultContext()
     port = continuous.get_estimated_state_input_port()
     continuous.get_desired_state_input_port().FixValue(context, x + 0.01)

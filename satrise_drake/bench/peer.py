@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from satrise_drake.assembly.arm import load_arm, two_link_parameters
+from satrise_drake.assembly.registry import DEFAULT_CONTROLLER
 from satrise_drake.assembly.scenario import Scenario
 
 
@@ -49,7 +50,7 @@ class PaperLoopRhs:
         f = scenario.friction.arrays()
         self.g1, self.g2, self.g3 = f["stribeck_nm"], f["stribeck_fast_s_per_rad"], f["stribeck_slow_s_per_rad"]
         self.g4, self.g5, self.g6 = f["coulomb_nm"], f["coulomb_sharpness_s_per_rad"], f["viscous_nm_s_per_rad"]
-        g = scenario.saturated_rise.gains.arrays()
+        g = scenario.controllers[DEFAULT_CONTROLLER].gains.arrays()
         self.alpha1, self.alpha2, self.alpha3 = g["alpha1"], g["alpha2"], g["alpha3"]
         self.gamma1, self.gamma2, self.beta = g["gamma1"], g["gamma2"], g["beta"]
         self.tau_max = np.asarray(scenario.torque_limits_nm, dtype=float)

@@ -4,7 +4,8 @@ For each (integrator, accuracy, switch resolution) of the grid, runs the paper s
 (saturated RISE, witness form) and measures its wall time, steps and the largest deviation of
 e1 from the stored continuous reference of the benchmark (``reference-continuous.npz``;
 computed and stored first, as the benchmark does, if missing or made for other settings).
-Writes ``settings.md`` to ``--out`` (default ``docs/results/bench``, beside the benchmark's
+Writes ``settings.md`` to ``--out`` (default ``out/bench``; the documentation's, with
+``--out docs/results/bench``, beside the benchmark's
 results).
 The scenario's defaults (``simulation:`` in ``models/paper-experiment.yaml``) were chosen
 from this table (documentation, "Performance").
@@ -36,7 +37,7 @@ GRID = [
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path("docs/results/bench"))
+    parser.add_argument("--out", type=Path, default=Path("out/bench"))
     args = parser.parse_args()
     scenario = load_scenario()
     reference = reference_e1(scenario, "continuous", args.out)

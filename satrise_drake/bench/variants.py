@@ -29,7 +29,9 @@ from pathlib import Path
 
 import numpy as np
 
+from satrise_drake.assembly.registry import DEFAULT_CONTROLLER
 from satrise_drake.assembly.scenario import Scenario, load_scenario
+from satrise_drake.bench.peer import run_peer
 from satrise_drake.outputs.files import atomic_file
 from satrise_drake.runs.simulate import simulate
 
@@ -67,7 +69,7 @@ def variant_scenario(scenario: Scenario, variant: str) -> Scenario:
     hardware scenario, run for as long as ``scenario``."""
     s = copy.deepcopy(scenario)
     if variant == "plain":
-        s.saturated_rise.sign_mode = "plain"
+        s.controllers[DEFAULT_CONTROLLER].sign_mode = "plain"
     elif variant == "sampled":
         s.control_period_s = SAMPLED_PERIOD_S
     elif variant == "hardware":
@@ -82,7 +84,8 @@ def variant_scenario(scenario: Scenario, variant: str) -> Scenario:
 def _fingerprint(scenario: Scenario, settings: dict) -> str:
     """A hash of what the saturated RISE run depends on (not the baselines' gains)."""
     fields = {key: value for key, value in asdict(scenario).items()
-              if key not in ("name", "reference_scenario", "pid_antiwindup", "adaptive_bounded")}
+              if key not in ("name", "reference_scenario")}
+    fields["controllers"] = fields["controllers"].get(DEFAULT_CONTROLLER)
     text = json.dumps({"scenario": fields, "settings": settings}, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -156,7 +159,6 @@ def measure_peer(scenario: Scenario, reference: np.ndarray, target_deg: float, *
     """The peer at each tolerance of ``rtols`` until its deviation is <= ``target_deg``.
 
     Returns the matched run (or the tightest tried, if none matched) and all runs tried."""
-    from satrise_drake.bench.peer import run_peer
 
     tried = []
     for rtol in rtols:

@@ -1,4 +1,7 @@
-"""The section VI comparison as files: comparison.json, comparison.md and Figures 1 and 2."""
+"""The section VI comparison as files: comparison.json, comparison.md and Figures 1 and 2,
+for an arm of any number of joints."""
+
+from __future__ import annotations
 
 import os
 
@@ -8,50 +11,70 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from satrise_drake.assembly.controllers import controller_label, controller_spec
+from satrise_drake.assembly.registry import controller_label, controller_spec
 from satrise_drake.outputs.files import atomic_output_dir, write_json
+from satrise_drake.runs.compare import Comparison
 from satrise_drake.runs.run import Run
 
 COMPARISON_FILES = ("comparison.json", "comparison.md", "fig1_tracking_errors.png",
                     "fig2_torques.png")
+# The joints of the paper's arm, whose hardware figures section VI gives.
+PAPER_JOINTS = 2
 
 
-
-def _paper_hardware(name: str) -> dict | None:
-    """Section VI's hardware figures of a registered controller, if the paper has them."""
+def _paper_hardware(name: str, joints: int) -> dict | None:
+    """Section VI's hardware figures of a registered controller, if the paper has them and
+    the arm has the paper's joints."""
+    if joints != PAPER_JOINTS:
+        return None
     try:
         return controller_spec(name).paper_hardware
     except ValueError:
         return None
 
 
-def comparison_markdown(runs: dict[str, Run], scenario_name: str,
-                        reference: dict[str, Run] | None = None, reference_name: str = "") -> str:
-    """The section VI table, this project's figures beside the paper's, and the rankings;
-    with ``reference`` (runs of another scenario) also a table setting the two side by side."""
+def _joints(runs: dict[str, Run]) -> int:
+    return len(next(iter(runs.values())).summary.rms_error_deg)
+
+
+def comparison_markdown(comparison: Comparison,
+                        reference: Comparison | None = None) -> str:
+    """The section VI table (one column per joint; the paper's hardware figures beside this
+    project's where the arm has the paper's two joints), what was left out and why, and the
+    rankings; with ``reference`` (a comparison on another scenario) also a table setting the
+    two side by side."""
+    runs, scenario_name = comparison.runs, comparison.scenario.name
+    n = _joints(runs)
     lines = [f"# Section VI comparison: scenario `{scenario_name}`", ""]
     first = next(iter(runs.values())).summary
+    paper = n == PAPER_JOINTS and any(_paper_hardware(name, n) for name in runs)
     lines.append(f"Steady state: t >= {first.steady_state_from_s:g} s of {first.duration_s:g} s. "
-                 "Simulation figures first, the paper's hardware figures in brackets.")
-    lines += ["", ("| controller | RMS error joint 1 [deg] | RMS error joint 2 [deg] | "
-                   "RMS torque joint 1 [N m] | RMS torque joint 2 [N m] | max torque [N m] | "
-                   "all finite |"), "|---|---|---|---|---|---|---|"]
+                 + ("Simulation figures first, the paper's hardware figures in brackets."
+                    if paper else f"The arm has {n} joints; the paper's hardware figures are "
+                    f"for its {PAPER_JOINTS}-joint arm and are not shown."))
+    header = (["controller"] + [f"RMS error joint {i + 1} [deg]" for i in range(n)]
+              + [f"RMS torque joint {i + 1} [N m]" for i in range(n)]
+              + ["max torque [N m]", "gains", "all finite"])
+    lines += ["", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for name, run in runs.items():
         s = run.summary
-        paper = _paper_hardware(name)
+        figures = _paper_hardware(name, n)
 
-        def cell(values, key, i, fmt, paper=paper):
+        def cell(values, key, i, fmt, figures=figures):
             text = format(values[i], fmt)
-            return f"{text} ({format(paper[key][i], fmt)})" if paper else text
+            return f"{text} ({format(figures[key][i], fmt)})" if figures else text
 
-        lines.append(
-            f"| {controller_label(name)} | {cell(s.rms_error_deg, 'rms_error_deg', 0, '.4f')} | "
-            f"{cell(s.rms_error_deg, 'rms_error_deg', 1, '.4f')} | "
-            f"{cell(s.rms_torque_nm, 'rms_torque_nm', 0, '.3f')} | "
-            f"{cell(s.rms_torque_nm, 'rms_torque_nm', 1, '.3f')} | "
-            f"{', '.join(f'{v:.1f}' for v in s.max_abs_torque_nm)} | {s.all_finite} |")
+        cells = ([controller_label(name)]
+                 + [cell(s.rms_error_deg, "rms_error_deg", i, ".4f") for i in range(n)]
+                 + [cell(s.rms_torque_nm, "rms_torque_nm", i, ".3f") for i in range(n)]
+                 + [", ".join(f"{v:.1f}" for v in s.max_abs_torque_nm),
+                    comparison.gains_from.get(name, "scenario"), str(s.all_finite)])
+        lines.append("| " + " | ".join(cells) + " |")
+    if comparison.left_out:
+        lines += ["", "Left out:", ""]
+        lines += [f"- {controller_label(name)}: {why}" for name, why in comparison.left_out.items()]
     if reference:
-        lines += _beside(runs, scenario_name, reference, reference_name)
+        lines += _beside(comparison, reference)
     lines += ["", "## Rankings", ""]
     names = list(runs)
     errors = np.array([runs[name].summary.rms_error_deg for name in names], dtype=float)
@@ -59,40 +82,52 @@ def comparison_markdown(runs: dict[str, Run], scenario_name: str,
         lines.append("- No ranking: some run has no steady state (it ended before "
                      f"t = {first.steady_state_from_s:g} s or went non-finite).")
         return "\n".join(lines) + "\n"
-    for joint in range(errors.shape[1]):
+    for joint in range(n):
         best = names[int(np.argmin(errors[:, joint]))]
         order = " < ".join(controller_label(names[i]) for i in np.argsort(errors[:, joint]))
         lines.append(f"- Joint {joint + 1}: lowest steady-state RMS error: "
                      f"**{controller_label(best)}** ({order}).")
-    if "saturated-rise" in runs:
-        rise_best = all(names[int(np.argmin(errors[:, j]))] == "saturated-rise"
-                        for j in range(errors.shape[1]))
-        lines.append(f"- The saturated RISE controller has the lowest error on every joint, as "
-                     f"on the paper's hardware: **{'yes' if rise_best else 'no'}**.")
-    if {"pid-antiwindup", "adaptive-bounded"} <= set(runs):
-        pid = np.array(runs["pid-antiwindup"].summary.rms_error_deg)
-        ada = np.array(runs["adaptive-bounded"].summary.rms_error_deg)
-        holds = ada[0] < pid[0] and ada[1] > pid[1]
-        lines.append(
-            "- The paper's order between the baselines (adaptive better than PID on joint 1, "
-            f"worse on joint 2): **{'holds' if holds else 'does not hold'}** here "
-            f"(joint 1: adaptive {ada[0]:.4f} vs PID {pid[0]:.4f} deg; joint 2: adaptive "
-            f"{ada[1]:.4f} vs PID {pid[1]:.4f} deg).")
+    lines += _paper_rankings(runs, n)
     return "\n".join(lines) + "\n"
 
 
-def _beside(runs, name, reference, reference_name) -> list[str]:
+def _paper_rankings(runs: dict[str, Run], n: int) -> list[str]:
+    """Per joint, whether this comparison orders the controllers the paper has figures for
+    as the paper's hardware did."""
+    known = [name for name in runs if _paper_hardware(name, n)]
+    if len(known) < 2:
+        return []
+    lines = []
+    for joint in range(n):
+        paper = sorted(known, key=lambda c: _paper_hardware(c, n)["rms_error_deg"][joint])
+        here = sorted(known, key=lambda c: runs[c].summary.rms_error_deg[joint])
+        holds = paper == here
+        lines.append(
+            f"- Joint {joint + 1}, the paper's hardware order "
+            f"({' < '.join(controller_label(c) for c in paper)}): "
+            f"**{'holds' if holds else 'does not hold'}** here"
+            + ("." if holds else f" ({' < '.join(controller_label(c) for c in here)})."))
+    return lines
+
+
+def _beside(comparison: Comparison, reference: Comparison) -> list[str]:
+    runs, n = comparison.runs, _joints(comparison.runs)
+    name, reference_name = comparison.scenario.name, reference.scenario.name
+    paper_shown = n == PAPER_JOINTS
     lines = ["", f"## Beside `{reference_name}`", "",
-             f"Steady-state RMS error [deg]: `{name}` / `{reference_name}` / paper hardware.", "",
-             "| controller | joint 1 | joint 2 |", "|---|---|---|"]
+             f"Steady-state RMS error [deg]: `{name}` / `{reference_name}`"
+             + (" / paper hardware." if paper_shown else "."), "",
+             "| controller | " + " | ".join(f"joint {i + 1}" for i in range(n)) + " |",
+             "|---|" + "---|" * n]
     for controller, run in runs.items():
-        ref = reference.get(controller)
-        paper = (_paper_hardware(controller) or {}).get("rms_error_deg")
+        ref = reference.runs.get(controller)
+        figures = (_paper_hardware(controller, n) or {}).get("rms_error_deg")
         cells = []
-        for i in range(len(run.summary.rms_error_deg)):
+        for i in range(n):
             parts = [f"{run.summary.rms_error_deg[i]:.4f}",
-                     f"{ref.summary.rms_error_deg[i]:.4f}" if ref else "-",
-                     f"{paper[i]:.4f}" if paper else "-"]
+                     f"{ref.summary.rms_error_deg[i]:.4f}" if ref else "-"]
+            if paper_shown:
+                parts.append(f"{figures[i]:.4f}" if figures else "-")
             cells.append(" / ".join(parts))
         lines.append(f"| {controller_label(controller)} | {' | '.join(cells)} |")
     return lines
@@ -109,8 +144,12 @@ def _panels(runs, title):
     return fig, axes[:, 0]
 
 
+def _legend(ax, joints: int) -> None:
+    ax.legend(loc="upper right", fontsize=8, ncol=max(1, (joints + 3) // 4))
+
+
 def plot_tracking_errors(runs: dict[str, Run], path: str) -> None:
-    """Figure 1: e1 [deg] of both joints per controller; symlog so turns and hundredths show."""
+    """Figure 1: e1 [deg] of every joint per controller; symlog so turns and hundredths show."""
     fig, axes = _panels(runs, "Tracking errors (symmetric log scale, linear within +-0.1 deg)")
     for ax, run in zip(axes, runs.values()):
         e1 = np.degrees(run["e1"])
@@ -118,7 +157,7 @@ def plot_tracking_errors(runs: dict[str, Run], path: str) -> None:
             ax.plot(run.t, e1[:, i], lw=0.8, label=f"joint {i + 1}")
         ax.set_yscale("symlog", linthresh=0.1)
         ax.set_ylabel("$e_1$ [deg]")
-        ax.legend(loc="upper right", fontsize=8)
+        _legend(ax, e1.shape[1])
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -135,25 +174,32 @@ def plot_torques(runs: dict[str, Run], path: str, torque_limits_nm) -> None:
                 ax.axhline(sign * torque_limits_nm[i], color=line.get_color(), ls="--", lw=0.8)
         ax.set_ylabel(r"$\tau$ [N m]")
         ax.set_ylim(-1.1 * max(torque_limits_nm), 1.1 * max(torque_limits_nm))
-        ax.legend(loc="upper right", fontsize=8)
+        _legend(ax, tau.shape[1])
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
-def write_comparison(runs: dict[str, Run], out_dir: str, scenario_name: str,
-                     torque_limits_nm, reference: dict[str, Run] | None = None,
-                     reference_name: str = "") -> dict[str, str]:
-    """Writes ``COMPARISON_FILES`` atomically (``comparison.json`` last); with
-    ``reference``, ``comparison.json`` also holds its summaries under ``"reference"``."""
+def comparison_document(comparison: Comparison, reference: Comparison | None = None) -> dict:
+    """comparison.json: every run's summary, what was left out, and the reference's."""
+    data = {"scenario": comparison.scenario.name,
+            "controllers": {name: run.summary.to_dict() for name, run in comparison.runs.items()},
+            "gains_from": dict(comparison.gains_from), "left_out": dict(comparison.left_out)}
+    if reference:
+        data["reference"] = {"scenario": reference.scenario.name, "controllers": {
+            name: run.summary.to_dict() for name, run in reference.runs.items()}}
+    return data
+
+
+def write_comparison(comparison: Comparison, out_dir: str,
+                     reference: Comparison | None = None) -> dict[str, str]:
+    """Writes ``COMPARISON_FILES`` atomically (``comparison.json`` last)."""
+    limits = comparison.scenario.torque_limits_nm
     with atomic_output_dir(out_dir, final_file="comparison.json") as staging:
-        plot_tracking_errors(runs, os.path.join(staging, "fig1_tracking_errors.png"))
-        plot_torques(runs, os.path.join(staging, "fig2_torques.png"), torque_limits_nm)
+        plot_tracking_errors(comparison.runs, os.path.join(staging, "fig1_tracking_errors.png"))
+        plot_torques(comparison.runs, os.path.join(staging, "fig2_torques.png"), limits)
         with open(os.path.join(staging, "comparison.md"), "w") as f:
-            f.write(comparison_markdown(runs, scenario_name, reference, reference_name))
-        data = {"controllers": {name: run.summary.to_dict() for name, run in runs.items()}}
-        if reference:
-            data["reference"] = {"scenario": reference_name, "controllers": {
-                name: run.summary.to_dict() for name, run in reference.items()}}
-        write_json(os.path.join(staging, "comparison.json"), data)
+            f.write(comparison_markdown(comparison, reference))
+        write_json(os.path.join(staging, "comparison.json"),
+                   comparison_document(comparison, reference))
     return {name: os.path.join(os.path.abspath(out_dir), name) for name in COMPARISON_FILES}

@@ -7,7 +7,7 @@ import os
 
 import numpy as np
 
-from satrise_drake.assembly.controllers import controller_label
+from satrise_drake.assembly.registry import controller_label
 from satrise_drake.outputs.files import atomic_output_dir, write_json
 from satrise_drake.runs.margins import MarginsResult, frequency_grid
 

@@ -4,7 +4,7 @@ import os
 
 import numpy as np
 
-from satrise_drake.assembly.controllers import controller_label
+from satrise_drake.assembly.registry import controller_label
 from satrise_drake.outputs.files import atomic_output_dir, write_json
 from satrise_drake.runs.robustness import CaseResult
 
@@ -12,23 +12,27 @@ ROBUSTNESS_FILES = ("robustness.json", "robustness.md")
 
 
 def robustness_markdown(results: list[CaseResult]) -> str:
+    n = max((len(run.summary.rms_error_deg) for r in results for run in r.runs.values()),
+            default=len(results[0].actuator_limits) if results else 0)
+    header = (["case", "controller"] + [f"error joint {i + 1}" for i in range(n)]
+              + ["max torque", "actuator limits", "all finite", "within limits"])
     lines = ["# Robustness matrix", "",
              ("Steady-state RMS error per joint [deg]; max |torque| over the run [N m] against "
               "what the actuators deliver."), "",
-             ("| case | controller | error joint 1 | error joint 2 | max torque | actuator limits | "
-              "all finite | within limits |"), "|---|---|---|---|---|---|---|---|"]
+             "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for result in results:
         limits = ", ".join(f"{v:g}" for v in result.actuator_limits)
         for name, run in result.runs.items():
             s = run.summary
-            errors = [("-" if e is None or not np.isfinite(e) else f"{e:.4f}") for e in s.rms_error_deg]
-            lines.append(f"| {result.case.name} | {controller_label(name)} | {errors[0]} | "
-                         f"{errors[1] if len(errors) > 1 else '-'} | "
-                         f"{', '.join(f'{v:.1f}' for v in s.max_abs_torque_nm)} | {limits} | "
-                         f"{s.all_finite} | {result.within_limits(name)} |")
+            errors = [("-" if e is None or not np.isfinite(e) else f"{e:.4f}")
+                      for e in s.rms_error_deg]
+            cells = ([result.case.name, controller_label(name)] + errors
+                     + [", ".join(f"{v:.1f}" for v in s.max_abs_torque_nm), limits,
+                        str(s.all_finite), str(result.within_limits(name))])
+            lines.append("| " + " | ".join(cells) + " |")
         for name, reason in result.refused.items():
-            lines.append(f"| {result.case.name} | {controller_label(name)} | refused: {reason} "
-                         "| | | | | |")
+            cells = [result.case.name, controller_label(name), f"refused: {reason}"]
+            lines.append("| " + " | ".join(cells + [""] * (len(header) - len(cells))) + " |")
     lines += ["", "## Best tracking per case", ""]
     for result in results:
         best = result.best()

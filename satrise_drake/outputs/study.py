@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from satrise_drake.assembly.controllers import controller_label
+from satrise_drake.assembly.registry import controller_label
 from satrise_drake.outputs.files import atomic_output_dir
 
 
@@ -283,9 +283,10 @@ def write_sweep(rows, config, limits, out_dir: str, wall_s: float, workers,
 
 
 def write_tune(result, out_dir: str) -> Path:
-    """``history.parquet`` (or ``.csv``), ``tune.md``, ``history.png`` and, if some trial was
-    feasible, ``gains.yaml``, of a ``studies.tune.TuneResult``, as one folder; the path of
-    ``gains.yaml``, or of ``tune.md`` without one."""
+    """``history.parquet`` (or ``.csv``), ``tune.md``, ``history.png`` and, if the search ran
+    to its end and some trial was feasible, ``gains.yaml``, of a ``studies.tune.TuneResult``,
+    as one folder; the path of ``gains.yaml``, or of ``tune.md`` without one (an
+    interrupted search's best is not the search's result)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -320,18 +321,21 @@ def write_tune(result, out_dir: str) -> Path:
             plt.close(fig)
             gains = result.gains_document()
             block = "\n".join(f"  {k}: [{', '.join(f'{v:.6g}' for v in vs)}]"
-                              for k, vs in gains[result.field].items())
+                              for k, vs in gains[result.controller].items())
+            where = ("the best trial so far (no `gains.yaml`: the search did not finish)"
+                     if result.missing else "`gains.yaml`")
             lines += [(f"Best summed steady-state RMS error {result.best_value:.5f} deg, "
-                      "`gains.yaml`:"), "", "```yaml", f"{result.field}:", block, "```", "",
+                      f"{where}:"), "", "```yaml", f"{result.controller}:", block, "```", "",
                       "![history](history.png)", ""]
-            (folder / "gains.yaml").write_text(
-                f"# satrise-drake tune: best of {len(result.trials)} trials: summed "
-                f"steady-state RMS error {result.best_value:.5f} deg\n" + yaml_dump(gains))
+            if not result.missing:
+                (folder / "gains.yaml").write_text(
+                    f"# satrise-drake tune: best of {len(result.trials)} trials: summed "
+                    f"steady-state RMS error {result.best_value:.5f} deg\n" + yaml_dump(gains))
         else:
             lines += [("No trial was feasible (every run failed, went non-finite or left the "
                       "limits; the table says why): no `gains.yaml`."), ""]
         (folder / "tune.md").write_text("\n".join(lines))
-    final = "gains.yaml" if feasible.any() else "tune.md"
+    final = "gains.yaml" if feasible.any() and not result.missing else "tune.md"
     return Path(out_dir) / final
 
 

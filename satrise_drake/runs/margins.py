@@ -7,8 +7,8 @@ broken (at the plant's torque input, at the law's output, or at the measured sta
 linearised there
 (``assembly.linearization``; sampled loops as the exact map of one control period). At each
 point and for each channel of the break, the return ratio ``L_i`` (the other channels
-closed) gives the gain crossover and phase margin and the gain margins, found on the
-frequency response and refined by bisection. For a sampled scenario the same is done for
+closed) gives the gain crossover and phase margin and the gain margins (python-control's
+``stability_margins`` on its frequency response, ``margins_of``). For a sampled scenario the same is done for
 its continuous counterpart (no control period, no sensors), and the phase the sampled chain
 costs at the crossover is reported (``delay_phase_deg``), with the delay it amounts to.
 
@@ -24,14 +24,21 @@ Frequency responses are evaluated with python-control (``pip install
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from satrise_drake.assembly.experiment import build_experiment
-from satrise_drake.assembly.linearization import LinearModel, linearize, to_autodiff
+from satrise_drake.assembly.experiment import build_experiment, with_controller_block
+from satrise_drake.assembly.linearization import (
+    LinearModel,
+    linear_scenario,
+    linearize,
+    to_autodiff,
+)
 from satrise_drake.assembly.loop import BREAK_POINTS
-from satrise_drake.assembly.scenario import Scenario, apply_overrides, validate_scenario
+from satrise_drake.assembly.registry import DEFAULT_CONTROLLER
+from satrise_drake.assembly.scenario import Scenario
 from satrise_drake.runs.simulate import make_simulator
 
 
@@ -75,60 +82,50 @@ def frequency_grid(period: float, count: int = 1500) -> np.ndarray:
 
 
 def margins_of(model_abcd, period: float, omega: np.ndarray | None = None) -> Margins:
-    """The margins of the return ratio ``(A, B, C, D)`` (``LinearModel.loop_at``)."""
+    """The margins of the return ratio ``(A, B, C, D)`` (``LinearModel.loop_at``), by
+    python-control's ``stability_margins`` on the loop's frequency response over ``omega``
+    (default ``frequency_grid``; its ``frd`` method, which locates the crossings between the
+    grid's points). Its default polynomial method does not serve these loops: on the shipped
+    scenarios' return ratios (transfer functions of order 20 and more) it reports spurious
+    crossings at w = 0 and near 1e9 rad/s, and tens of spurious gain crossovers below
+    5 rad/s on the sampled loop, while its ``frd`` method agrees with a bisection on the
+    response to the digits reported.
+
+    Of several gain crossovers the one with the smallest phase margin is reported; of the
+    phase crossovers, the smallest gain margin above 0 dB (up) and the largest below (down).
+    """
+    control = require_control()
     omega = frequency_grid(period) if omega is None else omega
-
-    def value(w):
-        return _response(model_abcd, period, np.array([w]))[0]
-
-    response = _response(model_abcd, period, omega)
-    if not np.any(response):
+    a, b, c, d = model_abcd
+    system = control.ss(a, b, c, d, max(0, period))
+    response = control.frd(system, omega)
+    data = getattr(response, "frdata", None)  # python-control >= 0.10.1
+    if not np.any(np.abs(np.asarray(response.fresp if data is None else data).reshape(-1))):
         # The loop does not pass through this channel (a sampled loop's measured velocity,
         # which its estimator replaces): no crossover, infinite margins.
         return Margins(math.nan, math.inf, math.inf, -math.inf)
-    with np.errstate(divide="ignore"):
-        log_gain = np.log(np.abs(response))
-    crossovers = [_bisect(lambda w: math.log(abs(value(w))), omega[k], omega[k + 1])
-                  for k in np.flatnonzero(np.sign(log_gain[:-1]) != np.sign(log_gain[1:]))]
-    # Phase crossovers: Im L changes sign where Re L < 0.
-    imag = response.imag
-    phase_crossings = [
-        _bisect(lambda w: value(w).imag, omega[k], omega[k + 1])
-        for k in np.flatnonzero(np.sign(imag[:-1]) != np.sign(imag[1:]))
-        if response.real[k] < 0 and response.real[k + 1] < 0]
-    phase_margins = [_wrap(180.0 + math.degrees(np.angle(value(w)))) for w in crossovers]
-    if phase_margins:
-        worst = int(np.argmin(np.abs(phase_margins)))
-        crossover, phase_margin = crossovers[worst], phase_margins[worst]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # python-control warns of FRD interpolation
+        gm, pm, _, _, wgc, _ = control.stability_margins(response, returnall=True, method="frd")
+    gm, pm, wgc = (np.atleast_1d(np.asarray(v, dtype=float)) for v in (gm, pm, wgc))
+    crossings = np.isfinite(pm) & np.isfinite(wgc)
+    if crossings.any():
+        worst = int(np.argmin(np.where(crossings, pm, np.inf)))
+        crossover, phase_margin = float(wgc[worst]), _wrap(float(pm[worst]))
     else:
         crossover, phase_margin = math.nan, math.inf
-    gains_db = [-20.0 * math.log10(abs(value(w))) for w in phase_crossings]
-    up = [g for g in gains_db if g > 0]
-    down = [g for g in gains_db if g <= 0]
+    with np.errstate(divide="ignore"):
+        gains_db = 20.0 * np.log10(gm[np.isfinite(gm) & (gm > 0)])
+    up, down = gains_db[gains_db > 0], gains_db[gains_db <= 0]
     return Margins(crossover_rad_s=crossover, phase_margin_deg=phase_margin,
-                   gain_margin_up_db=min(up) if up else math.inf,
-                   gain_margin_down_db=max(down) if down else -math.inf)
+                   gain_margin_up_db=float(up.min()) if up.size else math.inf,
+                   gain_margin_down_db=float(down.max()) if down.size else -math.inf)
 
 
 def _wrap(degrees: float) -> float:
     """``degrees`` in (-180, 180]."""
     wrapped = (degrees + 180.0) % 360.0 - 180.0
     return 180.0 if wrapped == -180.0 else wrapped
-
-
-def _bisect(f, low: float, high: float, iterations: int = 60) -> float:
-    """A root of ``f`` between ``low`` and ``high`` (signs differ), in log frequency."""
-    f_low = f(low)
-    for _ in range(iterations):
-        middle = math.sqrt(low * high)
-        f_middle = f(middle)
-        if (f_middle < 0) == (f_low < 0):
-            low, f_low = middle, f_middle
-        else:
-            high = middle
-        if high / low - 1 < 1e-12:
-            break
-    return math.sqrt(low * high)
 
 
 def phase_at(model_abcd, period: float, omega: float) -> float:
@@ -216,25 +213,6 @@ def closed_loop_stable(model: LinearModel) -> bool:
     return bool(np.all(poles.real <= tolerance))
 
 
-def linear_scenario(scenario: Scenario, *, without_friction: bool = False) -> Scenario:
-    """``scenario`` as it is linearised: without the encoder's rounding, the noise and a
-    sensor fault (and, if asked, without friction)."""
-    overrides = {"sensors": {"encoder_counts_per_rev": 0.0, "position_noise_std_rad": 0.0},
-                 "sensor_fault": {"position_freeze_duration_s": 0.0}}
-    if without_friction:
-        n = len(scenario.initial_position_deg)
-        overrides["friction"] = {"stribeck_nm": [0.0] * n, "coulomb_nm": [0.0] * n,
-                                 "viscous_nm_s_per_rad": [0.0] * n}
-    return apply_overrides(scenario, overrides)
-
-
-def continuous_counterpart(scenario: Scenario) -> Scenario:
-    """``scenario`` with its controller continuous and no sensors."""
-    return apply_overrides(scenario, {
-        "control_period_s": 0.0,
-        "sensors": {"backward_difference_velocity": False, "velocity_filter_cutoff_hz": 0.0}})
-
-
 def operating_times(scenario: Scenario, points: int) -> list[float]:
     """``points`` times over one period of the desired trajectory (its slowest joint's),
     from the steady state's start, within the run; multiples of the control period."""
@@ -249,7 +227,7 @@ def operating_times(scenario: Scenario, points: int) -> list[float]:
     return sorted({float(t) for t in times})
 
 
-def scenario_margins(scenario: Scenario, controller: str = "saturated-rise", *,
+def scenario_margins(scenario: Scenario, controller: str = DEFAULT_CONTROLLER, *,
                      break_at: str = "torque", points: int = 12,
                      without_friction: bool = False, counterpart: bool = True,
                      progress=None) -> MarginsResult:
@@ -272,14 +250,14 @@ def scenario_margins(scenario: Scenario, controller: str = "saturated-rise", *,
         raise ValueError(f"break_at must be one of {', '.join(BREAK_POINTS)}; got {break_at!r}")
     if not (isinstance(points, int) and 1 <= points <= 1000):
         raise ValueError(f"points must be a whole number from 1 to 1000; got {points!r}")
-    validate_scenario(scenario)
-    linear = linear_scenario(scenario, without_friction=without_friction)
+    linear = linear_scenario(with_controller_block(scenario, controller),
+                             without_friction=without_friction)
     result = _margins_along(linear, controller, break_at, points, progress)
     result.without_friction = without_friction
     if counterpart and linear.control_period_s > 0 and break_at != "state":
         # (At the measured state the channels differ: a sampled loop reads no velocity.)
-        continuous = _margins_along(continuous_counterpart(linear), controller, break_at,
-                                    points, None)
+        continuous = _margins_along(linear_scenario(linear, continuous=True), controller,
+                                    break_at, points, None)
         continuous.without_friction = without_friction
         result.continuous = continuous
         result.delay_phase_deg = [

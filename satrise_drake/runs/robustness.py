@@ -8,15 +8,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from satrise_drake.assembly.arm import models_dir
-from satrise_drake.assembly.controllers import controller_names, controller_spec
-from satrise_drake.assembly.scenario import (
-    Scenario,
-    apply_overrides,
-    excerpt,
-    load_scenario,
-    read_yaml_file,
-    validate_scenario,
-)
+from satrise_drake.assembly.experiment import applicable_controllers
+from satrise_drake.assembly.registry import controller_spec
+from satrise_drake.assembly.scenario import Scenario, apply_overrides, load_scenario
+from satrise_drake.assembly.yaml_files import describe, read_yaml_file
 from satrise_drake.runs.metrics import within_limits
 from satrise_drake.runs.run import Run
 from satrise_drake.runs.simulate import simulate
@@ -26,16 +21,20 @@ SHIPPED_CASES = "robustness.cases.yaml"
 
 @dataclass
 class Case:
-    """One perturbed scenario."""
+    """One perturbed scenario (``error``: why the case does not fit its base, then
+    ``scenario`` is the base and nothing runs)."""
 
     name: str
     scenario: Scenario
+    error: str = ""
 
 
-def load_cases(path: str | None = None) -> list[Case]:
+def load_cases(path: str | None = None, base: str | None = None) -> list[Case]:
     """Reads a case list: ``base`` (a scenario), optional ``duration_s`` and
     ``steady_state_from_s`` (the steady state must start within the runs), and ``cases``,
-    each a ``name`` and ``overrides`` (fields of a scenario file).
+    each a ``name`` and ``overrides`` (fields of a scenario file). ``base`` given here
+    replaces the file's; a case whose overrides do not fit that base (another joint count)
+    is kept with its reason (``Case.error``) and runs nothing.
 
     Raises:
         ValueError: one line naming the case and the bad field.
@@ -49,10 +48,11 @@ def load_cases(path: str | None = None) -> list[Case]:
     if unknown:
         raise ValueError(f"robustness case file: unknown field {min(unknown)!r} "
                          f"(known: {', '.join(known)})")
-    base_name = raw.get("base", "paper-experiment")
+    replaced = base is not None
+    base_name = base if replaced else raw.get("base", "paper-experiment")
     if not isinstance(base_name, str) or not base_name:
         raise ValueError(f"robustness case file: 'base' must be a scenario name or file; got "
-                         f"{excerpt(base_name)}")
+                         f"{describe(base_name)}")
     base = load_scenario(base_name)
     window = {}
     for key in ("duration_s", "steady_state_from_s"):
@@ -62,11 +62,10 @@ def load_cases(path: str | None = None) -> list[Case]:
                     or not math.isfinite(value) or value < 0 or (key == "duration_s" and value == 0):
                 raise ValueError(f"robustness case file: '{key}' must be a "
                                  f"{'positive' if key == 'duration_s' else 'non-negative'} "
-                                 f"number; got {excerpt(value)}")
+                                 f"number; got {describe(value)}")
             window[key] = float(value)
     try:
-        base = validate_scenario(base.with_run_window(window.get("duration_s"),
-                                                      window.get("steady_state_from_s")))
+        base = base.with_run_window(window.get("duration_s"), window.get("steady_state_from_s"))
     except ValueError as error:
         raise ValueError(f"robustness case file: {error}") from None
     cases, names = [], set()
@@ -85,7 +84,10 @@ def load_cases(path: str | None = None) -> list[Case]:
             scenario = dataclasses.replace(apply_overrides(base, overrides),
                                            name=f"{base.name}/{name}")
         except ValueError as error:
-            raise ValueError(f"robustness case {name!r}: {error}") from None
+            if not replaced:
+                raise ValueError(f"robustness case {name!r}: {error}") from None
+            cases.append(Case(name, base, error=f"the case does not fit {base.name!r}: {error}"))
+            continue
         cases.append(Case(name, scenario))
     return cases
 
@@ -112,18 +114,25 @@ class CaseResult:
 
 
 def robustness(cases: list[Case], controllers=None, *, progress=None) -> list[CaseResult]:
-    """Runs ``controllers`` (default: every registered controller, in table order) on every
-    case; ``progress(case_name, controller)`` if given.
+    """Runs ``controllers`` (default: every registered controller that applies to the
+    cases' arm, in table order) on every case; ``progress(case_name, controller)`` if given.
 
     A controller that refuses a case (a ``ValueError`` from its construction, such as an
     a-priori bound above the limits) is recorded in ``refused`` and the matrix goes on.
     """
-    names = controller_names() if controllers is None else list(controllers)
+    if controllers is None:
+        names = applicable_controllers(cases[0].scenario)[0] if cases else []
+    else:
+        names = list(controllers)
     for name in names:
         controller_spec(name)  # an unknown name fails before any run
     results = []
     for case in cases:
         result = CaseResult(case, {})
+        if case.error:
+            result.refused = dict.fromkeys(names, case.error)
+            results.append(result)
+            continue
         for name in names:
             if progress:
                 progress(case.name, name)

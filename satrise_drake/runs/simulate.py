@@ -17,6 +17,7 @@ from satrise_drake.assembly.experiment import (
     set_context,
     structure_key,
 )
+from satrise_drake.assembly.registry import DEFAULT_CONTROLLER
 from satrise_drake.assembly.scenario import Scenario, SimulationConfig, validate_scenario
 from satrise_drake.runs.metrics import rms, steady_state_mask
 from satrise_drake.runs.run import Run, Summary
@@ -60,14 +61,24 @@ class Runner:
     memory back, so a sweep keeps one ``Runner`` per structure (``structure_key``).
     """
 
-    def __init__(self, scenario: Scenario, controller: str = "saturated-rise"):
+    def __init__(self, scenario: Scenario, controller: str = DEFAULT_CONTROLLER):
         self.controller = controller
-        self.key = structure_key(scenario, controller)
         self.experiment = build_experiment(scenario, controller)
+        self.key = structure_key(self.experiment.scenario, controller)
 
     def accepts(self, scenario: Scenario) -> bool:
-        """Whether ``scenario`` differs from this runner's only in ``CONTEXT_FIELDS``."""
-        return structure_key(scenario, self.controller) == self.key
+        """Whether ``scenario`` (resolved, with the controller's block where it has one)
+        differs from this runner's only in ``CONTEXT_FIELDS``."""
+        return structure_key(self._filled(scenario), self.controller) == self.key
+
+    def _filled(self, scenario: Scenario) -> Scenario:
+        """``scenario`` resolved, with the block the controller runs with (the runner's own
+        when the scenario has none: a fair rule is formed once, when the runner is built)."""
+        s = validate_scenario(scenario)
+        if self.controller not in s.controllers and \
+                self.controller in self.experiment.scenario.controllers:
+            s.controllers[self.controller] = self.experiment.scenario.controllers[self.controller]
+        return s
 
     def run(self, scenario: Scenario, *, duration_s: float | None = None,
             progress: ProgressCallback | None = None, chunk_s: float = 0.25) -> Run:
@@ -75,10 +86,10 @@ class Runner:
         duration = scenario.duration_s if duration_s is None else float(duration_s)
         if not math.isfinite(duration) or duration <= 0:
             raise ValueError(f"duration must be positive; got {duration_s}")
-        if not self.accepts(scenario):
+        scenario = self._filled(scenario)
+        if structure_key(scenario, self.controller) != self.key:
             raise ValueError("this Runner's diagram does not fit the scenario (it differs in "
                              "more than initial state, friction and payload)")
-        validate_scenario(scenario)
         experiment = self.experiment
         simulator = make_simulator(experiment, scenario)
         context = simulator.get_mutable_context()
@@ -106,7 +117,7 @@ class Runner:
 
 def simulate(
     scenario: Scenario,
-    controller: str = "saturated-rise",
+    controller: str = DEFAULT_CONTROLLER,
     *,
     duration_s: float | None = None,
     progress: ProgressCallback | None = None,
@@ -125,8 +136,9 @@ def simulate(
     """
     if duration_s is not None and not (math.isfinite(float(duration_s)) and duration_s > 0):
         raise ValueError(f"duration must be positive; got {duration_s}")
-    return Runner(scenario, controller).run(scenario, duration_s=duration_s, progress=progress,
-                                            chunk_s=chunk_s)
+    runner = Runner(scenario, controller)
+    return runner.run(runner.experiment.scenario, duration_s=duration_s, progress=progress,
+                      chunk_s=chunk_s)
 
 
 def _advance(simulator: Simulator, t: float) -> str | None:
@@ -159,7 +171,7 @@ def _collect(experiment: Experiment, scenario: Scenario, simulator: Simulator, d
     loop = experiment.loop
     spec = experiment.spec
     context = simulator.get_context()
-    n = loop.plant.num_velocities()
+    n = loop.num_joints
     logs = {name: logger.FindLog(context) for name, logger in loop.loggers.items()}
     # Copies: the logs live in this run's Context, which goes when the Simulator does.
     t = logs["state"].sample_times().copy()

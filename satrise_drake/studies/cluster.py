@@ -18,9 +18,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from satrise_drake.assembly.experiment import structure_key
+from satrise_drake.assembly.limits import LIMITS, Limits
+from satrise_drake.assembly.registry import (
+    ControllerSpec,
+    SensorSpec,
+    controller_spec,
+    ensure_registered,
+    sensor_spec,
+)
 from satrise_drake.assembly.scenario import Scenario
 from satrise_drake.runs.metrics import within_limits
+from satrise_drake.runs.simulate import Runner
 
+# How long a LocalCluster's worker process may take to start (a loaded machine spawns and
+# imports slowly) [s].
+STARTUP_TIMEOUT_S = 120.0
 # Diagrams a worker process keeps (least recently used dropped first).
 RUNNER_CACHE_SIZE = 6
 _RUNNERS: OrderedDict = OrderedDict()
@@ -28,7 +41,12 @@ _RUNNERS: OrderedDict = OrderedDict()
 
 @dataclass
 class Task:
-    """One simulation: a scenario, a controller, and the row fields it is reported with."""
+    """One simulation: a scenario, a controller, and the row fields it is reported with.
+
+    It carries what the worker process needs beyond the shipped package: the specs of its
+    controller and sensors (a controller or sensor registered only in the parent runs on the
+    workers) and the bounds on effort in force in the parent (``--max-duration``).
+    """
 
     scenario: Scenario
     controller: str
@@ -36,12 +54,26 @@ class Task:
     # Set when the task could not be formed (e.g. a drawn value out of range): the run is
     # then recorded as failed with this message, and ``scenario`` is the base.
     error: str = ""
+    specs: tuple = ()
+    limits: Limits | None = None
+
+    def __post_init__(self):
+        if not self.specs:
+            self.specs = _specs_of(self.scenario, self.controller)
+        if self.limits is None:
+            self.limits = Limits(**vars(LIMITS))
+
+
+def _specs_of(scenario: Scenario, controller: str) -> tuple[ControllerSpec | SensorSpec, ...]:
+    specs = [sensor_spec(name) for name in scenario.sensors]
+    try:
+        specs.append(controller_spec(controller))
+    except ValueError:
+        pass  # an unknown controller: the run fails with that message
+    return tuple(specs)
 
 
 def _runner(scenario: Scenario, controller: str):
-    from satrise_drake.assembly.experiment import structure_key
-    from satrise_drake.runs.simulate import Runner
-
     key = structure_key(scenario, controller)
     if key in _RUNNERS:
         _RUNNERS.move_to_end(key)
@@ -87,6 +119,9 @@ def run_task(task: Task) -> dict:
     (NaN where a run could not form them)."""
     if task.error:
         return failed_row(task, task.error)
+    for spec in task.specs:
+        ensure_registered(spec)
+    vars(LIMITS).update(vars(task.limits))
     start = time.perf_counter()
     try:
         run = _runner(task.scenario, task.controller).run(task.scenario)
@@ -104,7 +139,7 @@ def run_task(task: Task) -> dict:
 
 def _figures(summary, scenario: Scenario) -> dict:
     """Summary figures as flat columns ``name[i]``."""
-    n = len(scenario.initial_position_deg)
+    n = scenario.num_joints
     out = {}
     for name in ("rms_error_deg", "rms_torque_nm", "max_abs_torque_nm", "final_abs_error_deg"):
         values = getattr(summary, name) if summary is not None else [math.nan] * n
@@ -139,8 +174,17 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
         finally:
             client.close()
         return
-    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                           processes=True, dashboard_address=":0", silence_logs=logging.ERROR)
+    count = workers or os.cpu_count() or 1
+    try:
+        # The dashboard is off: nothing listens beyond the scheduler's own port (loopback).
+        cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address=None,
+                               silence_logs=logging.ERROR, death_timeout=STARTUP_TIMEOUT_S)
+    except (RuntimeError, OSError, TimeoutError) as error:
+        raise ValueError(f"the Dask LocalCluster of {count} workers did not start: "
+                         f"{_one_line(error)} (a worker process that dies or does not start "
+                         f"within {STARTUP_TIMEOUT_S:g} s; --scheduler uses a running "
+                         "cluster)") from None
     client = Client(cluster)
     try:
         yield client

@@ -12,7 +12,8 @@ import numpy as np
 
 from satrise_drake.assembly.scenario import Scenario, validate_scenario
 
-_PATH = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*(?:\.[A-Za-z_][A-Za-z0-9_]*)*)(?:\[(\d+)\])?$")
+_NAME = r"[A-Za-z_][A-Za-z0-9_-]*"
+_PATH = re.compile(rf"^({_NAME}(?:\.{_NAME})*)(?:\[(\d+)\])?$")
 DISTRIBUTIONS = ("values", "uniform", "loguniform", "normal")
 
 
@@ -22,7 +23,7 @@ class Parameter:
 
     ``path`` names a number or a list of numbers of the scenario, dotted as in its YAML, with an
     optional index: ``initial_position_deg[0]``, ``friction.coulomb_nm``, ``payload.mass_kg``,
-    ``saturated_rise.gains.beta``. Exactly one of ``values`` (a grid), ``uniform`` or
+    ``controllers.saturated-rise.gains.beta``, ``sensors.encoder.counts_per_rev``. Exactly one of ``values`` (a grid), ``uniform`` or
     ``loguniform`` (``[low, high]``) or ``normal`` (``[mean, std]``) gives its values. With
     ``scale: true`` a value multiplies the base scenario's (every entry of a list without index);
     otherwise it replaces it (every entry of a list without index).
@@ -80,9 +81,12 @@ def apply_value(scenario: Scenario, path: str, value: float, *, scale: bool = Fa
     names, index = match.group(1).split("."), match.group(2)
     owner = scenario
     for name in names[:-1]:
-        if not dataclasses.is_dataclass(owner) or not hasattr(owner, name):
+        if isinstance(owner, dict) and name in owner:
+            owner = owner[name]  # a block of the controllers' or sensors' mapping
+        elif dataclasses.is_dataclass(owner) and hasattr(owner, name):
+            owner = getattr(owner, name)
+        else:
             raise ValueError(f"sweep parameter path {path!r}: no field {name!r}")
-        owner = getattr(owner, name)
     leaf = names[-1]
     if not dataclasses.is_dataclass(owner) or leaf not in {f.name for f in dataclasses.fields(owner)}:
         raise ValueError(f"sweep parameter path {path!r}: no field {leaf!r}")

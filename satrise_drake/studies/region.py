@@ -16,6 +16,10 @@ from satrise_drake.studies.cluster import StudyInterrupted, Task, run_tasks
 from satrise_drake.systems.trajectory import DesiredTrajectory
 
 
+# The map is a plane: one axis per joint.
+REGION_JOINTS = 2
+
+
 def offsets_grid(span_turns: float, points: int) -> np.ndarray:
     """``points`` offsets from ``-span`` to ``+span`` turns, in degrees."""
     if points < 2:
@@ -28,7 +32,7 @@ def offsets_grid(span_turns: float, points: int) -> np.ndarray:
 def initial_offset_deg(scenario: Scenario) -> np.ndarray:
     """The scenario's own initial offset ``q(0) - q_d(0)`` [deg] (the paper's: (360, -180))."""
     q_d0 = np.degrees(DesiredTrajectory(scenario.trajectory).state(0.0))
-    n = len(scenario.initial_position_deg)
+    n = scenario.num_joints
     return np.asarray(scenario.initial_position_deg, dtype=float) - q_d0[:n]
 
 
@@ -36,8 +40,9 @@ def region_tasks(scenario: Scenario, controller: str, offsets_deg: np.ndarray,
                  duration_s: float | None = None, steady_state_from_s: float | None = None,
                  switch_resolution_s: float | None = None) -> list[Task]:
     """One task per ``(offset_1, offset_2)`` of the grid (two joints)."""
-    if len(scenario.initial_position_deg) != 2:
-        raise ValueError("the region map is drawn for two joints")
+    if scenario.num_joints != REGION_JOINTS:
+        raise ValueError(f"the region map is drawn for {REGION_JOINTS} joints (a plane of "
+                         f"initial offsets); the model has {scenario.num_joints}")
     q_d0 = np.asarray(scenario.initial_position_deg, dtype=float) - initial_offset_deg(scenario)
     base = scenario.with_run_window(duration_s, steady_state_from_s)
     if switch_resolution_s:

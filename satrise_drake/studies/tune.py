@@ -21,9 +21,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from satrise_drake.assembly.controllers import gain_space
 from satrise_drake.assembly.gain_space import GainSpace
 from satrise_drake.assembly.limits import check_runs
+from satrise_drake.assembly.registry import gain_space
 from satrise_drake.assembly.scenario import Scenario
 from satrise_drake.studies.cluster import StudyInterrupted, Task, run_tasks
 
@@ -51,21 +51,17 @@ class TuneResult:
     def controller(self) -> str:
         return self.space.controller
 
-    @property
-    def field(self) -> str:
-        """The scenario field the gains belong to."""
-        return self.space.field
-
     def gains_document(self) -> dict:
-        """The gains file: ``{field: {gain: [values per joint]}}``, as ``--gains`` reads it."""
+        """The gains file: ``{controller: {gain: [values per joint]}}``, as ``--gains``
+        reads it."""
         gains = {k: [float(v) for v in values]
                  for k, values in dataclasses.asdict(self.best_gains).items()}
-        return {self.field: gains}
+        return {self.controller: gains}
 
 
 def _with_gains(scenario: Scenario, space: GainSpace, gains) -> Scenario:
     s = copy.deepcopy(scenario)
-    setattr(s, space.field, gains)
+    s.controllers[space.controller] = gains
     return s
 
 
@@ -177,11 +173,9 @@ class _Trials:
         record = {"trial": None, "value": value, "feasible": feasible,
                   "message": "; ".join(r["message"] for r in mine if r["message"])}
         record.update({name: float(v) for name, v in zip(self.space.names, x)})
-        for name, values in dataclasses.asdict(gains).items():
-            if name not in ("theta_lower", "theta_upper"):
-                record.update({f"{name}[{i}]": float(v) for i, v in enumerate(values)})
+        record.update(self.space.columns(gains))
         for r in mine:
-            for i in range(len(self.scenarios[0].initial_position_deg)):
+            for i in range(self.scenarios[0].num_joints):
                 record[f"{r['scenario']}: rms_error_deg[{i}]"] = r[f"rms_error_deg[{i}]"]
         return record
 

@@ -21,18 +21,29 @@ from satrise_drake.systems.scalars import SCALARS
 PARAMETER_NAMES = ("p1", "p2", "p3", "fd1", "fd2")
 
 
-def planar_two_link_regressor(q, qdot, qddot) -> np.ndarray:
-    """``Y`` with ``Y theta = M(q) q'' + V_m(q, q') q' + F_d q'`` for the planar two-link arm.
+# The joints of the arm the regressor is written for.
+REGRESSOR_JOINTS = 2
+
+
+def regressor_rows(q, qdot, qddot, functions=math) -> list:
+    """``Y`` with ``Y theta = M(q) q'' + V_m(q, q') q' + F_d q'`` for the planar two-link arm,
+    as rows of scalars, with the ``cos`` and ``sin`` of ``functions`` (Python's ``math`` on
+    the law's hot path, ``pydrake.math`` on ``AutoDiffXd``, numpy for arrays).
 
     ``theta = (p1, p2, p3, f_d1, f_d2)``, ``M = [[p1 + 2 p3 c2, p2 + p3 c2], [p2 + p3 c2, p2]]``,
     ``V_m = [[-p3 s2 q2', -p3 s2 (q1' + q2')], [p3 s2 q1', 0]]``.
     """
-    c2, s2 = np.cos(q[1]), np.sin(q[1])
-    return np.array([
+    c2, s2 = functions.cos(q[1]), functions.sin(q[1])
+    return [
         [qddot[0], qddot[1], c2 * (2 * qddot[0] + qddot[1]) - s2 * (2 * qdot[0] * qdot[1]
                                                                    + qdot[1] ** 2), qdot[0], 0.0],
         [0.0, qddot[0] + qddot[1], c2 * qddot[0] + s2 * qdot[0] ** 2, 0.0, qdot[1]],
-    ])
+    ]
+
+
+def planar_two_link_regressor(q, qdot, qddot) -> np.ndarray:
+    """``regressor_rows`` as a 2 x 5 array."""
+    return np.array(regressor_rows(q, qdot, qddot, np), dtype=float)
 
 
 def regressor_bound(velocity_bound, acceleration_bound) -> np.ndarray:
@@ -65,7 +76,8 @@ def feedback_amplitude_available(torque_limits, velocity_bound, acceleration_bou
 
 @dataclass
 class AdaptiveGains:
-    """Gains and parameter box of the adaptive bounded-torque controller (two joints)."""
+    """Gains and parameter box of the adaptive bounded-torque controller (the planar
+    two-link arm, ``REGRESSOR_JOINTS``)."""
 
     # Amplitude of the position feedback k_p Tanh(lambda_p e1) [N m].
     kp: list[float] = field(default_factory=lambda: [10.0, 4.0])
@@ -105,10 +117,11 @@ class AdaptiveGains:
         out["theta_initial"] = theta0
         return out
 
-    def validate(self, num_joints: int = 2) -> "AdaptiveGains":
-        """Checks the gains (a two-joint law); returns self."""
-        if num_joints != 2:
-            raise ValueError(f"the adaptive law is written for two joints; got {num_joints}")
+    def validate(self, num_joints: int = REGRESSOR_JOINTS) -> "AdaptiveGains":
+        """Checks the gains (a law of the planar two-link arm); returns self."""
+        if num_joints != REGRESSOR_JOINTS:
+            raise ValueError(f"the adaptive law is written for the planar two-link arm; got "
+                             f"{num_joints} joints")
         self.arrays()
         return self
 
@@ -120,17 +133,6 @@ class AdaptiveTerms:
 
     def __init__(self, e1, e1dot, y_d, theta, inputs):
         self.e1, self.e1dot, self.y_d, self.theta, self.inputs = e1, e1dot, y_d, theta, inputs
-
-
-def _regressor_rows(q, qdot, qddot, functions=math) -> list:
-    """``planar_two_link_regressor`` as rows of scalars (the law's hot path), with the
-    ``cos`` and ``sin`` of ``functions``."""
-    c2, s2 = functions.cos(q[1]), functions.sin(q[1])
-    return [
-        [qddot[0], qddot[1], c2 * (2 * qddot[0] + qddot[1]) - s2 * (2 * qdot[0] * qdot[1]
-                                                                   + qdot[1] ** 2), qdot[0], 0.0],
-        [0.0, qddot[0] + qddot[1], c2 * qddot[0] + s2 * qdot[0] ** 2, 0.0, qdot[1]],
-    ]
 
 
 class _AdaptiveBoundedTorque:
@@ -237,8 +239,8 @@ class _AdaptiveBoundedTorque:
     def _calc_terms(self, theta: list, estimated: list, desired: list,
                     extra: dict) -> AdaptiveTerms:
         """e1, e1' and the regressor on the desired trajectory, ``Y_d``."""
-        y_d = _regressor_rows(desired[:2], desired[2:], extra["desired_acceleration"],
-                              self._math)
+        y_d = regressor_rows(desired[:2], desired[2:], extra["desired_acceleration"],
+                             self._math)
         e1 = [desired[0] - estimated[0], desired[1] - estimated[1]]
         e1dot = [desired[2] - estimated[2], desired[3] - estimated[3]]
         return AdaptiveTerms(e1, e1dot, y_d, theta, (estimated, desired, extra))

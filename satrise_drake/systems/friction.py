@@ -10,7 +10,7 @@ from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Multiplexer
 
 from satrise_drake.systems.expressions import expression_system
-from satrise_drake.systems.per_joint import per_joint_arrays
+from satrise_drake.systems.per_joint import check_num_joints, per_joint_arrays
 
 FRICTION_FIELDS = (
     "stribeck_nm", "stribeck_fast_s_per_rad", "stribeck_slow_s_per_rad",
@@ -18,12 +18,21 @@ FRICTION_FIELDS = (
 )
 
 
+# What a field left empty means on every joint: no friction, and the default rates.
+FRICTION_DEFAULTS = {
+    "stribeck_nm": 0.0, "stribeck_fast_s_per_rad": 20.0, "stribeck_slow_s_per_rad": 5.0,
+    "coulomb_nm": 0.0, "coulomb_sharpness_s_per_rad": 20.0, "viscous_nm_s_per_rad": 0.0,
+}
+
+
 @dataclass
 class FrictionParams:
     """Per-joint coefficients of ``F(q') = g1 (tanh(g2 q') - tanh(g3 q')) + g4 tanh(g5 q') + g6 q'``.
 
     Section VI of the paper names the model and never publishes its values; every field
-    holds one value per joint, all finite and non-negative, with ``g2 >= g3``.
+    holds one value per joint, all finite and non-negative, with ``g2 >= g3``. A field left
+    empty takes its default on every joint (``FRICTION_DEFAULTS``: no friction, rates 20, 5
+    and 20 s/rad), so ``FrictionParams.none()`` is no friction on an arm of any size.
     """
 
     # g1: height of the Stribeck bump [N m].
@@ -39,12 +48,25 @@ class FrictionParams:
     # g6: viscous friction [N m s/rad].
     viscous_nm_s_per_rad: list[float] = field(default_factory=lambda: [0.0, 0.0])
 
+    @classmethod
+    def none(cls) -> "FrictionParams":
+        """No friction, on any number of joints (every field empty)."""
+        return cls(**{name: [] for name in FRICTION_FIELDS})
+
     @property
     def num_joints(self) -> int:
-        return int(np.size(self.coulomb_nm))
+        """The joints the coefficients are given for (0 when every field is empty)."""
+        return max(int(np.size(getattr(self, name))) for name in FRICTION_FIELDS)
+
+    @property
+    def is_none(self) -> bool:
+        """True when no joint has friction (every level zero or left empty)."""
+        return all(not np.any(np.asarray(getattr(self, name), dtype=float))
+                   for name in ("stribeck_nm", "coulomb_nm", "viscous_nm_s_per_rad"))
 
     def arrays(self, num_joints: int | None = None) -> dict[str, np.ndarray]:
-        """The validated coefficients as arrays.
+        """The validated coefficients as arrays of ``num_joints`` (default: the given
+        fields' length), empty fields at their defaults.
 
         Raises:
             ValueError: naming the first field that is wrongly sized, negative or
@@ -52,27 +74,39 @@ class FrictionParams:
         """
         n = self.num_joints if num_joints is None else num_joints
         if n < 1:
-            raise ValueError("friction 'coulomb_nm' must have at least one entry (one per joint)")
+            raise ValueError("friction needs its number of joints: give the coefficients "
+                             "per joint")
+        given = {name: getattr(self, name) if np.size(getattr(self, name))
+                 else [FRICTION_DEFAULTS[name]] * n for name in FRICTION_FIELDS}
         # coulomb_nm sets the number of joints, so it is checked first.
         order = ("coulomb_nm",) + tuple(f for f in FRICTION_FIELDS if f != "coulomb_nm")
-        out = per_joint_arrays("friction", self, order, n, sign="nonnegative")
+        out = per_joint_arrays("friction", _Given(given), order, n, sign="nonnegative")
         if np.any(out["stribeck_fast_s_per_rad"] < out["stribeck_slow_s_per_rad"]):
             raise ValueError("friction 'stribeck_fast_s_per_rad' must be >= "
                              "'stribeck_slow_s_per_rad' (g2 >= g3)")
         return out
 
+    def for_joints(self, num_joints: int) -> "FrictionParams":
+        """The same coefficients with every field given for ``num_joints`` joints."""
+        return FrictionParams(**{name: list(values) for name, values
+                                 in self.arrays(num_joints).items()})
+
     def scaled(self, scale) -> "FrictionParams":
         """The same shape with the force levels g1, g4, g6 of joint i multiplied by scale[i]."""
-        scale = np.broadcast_to(np.asarray(scale, dtype=float), (self.num_joints,))
-        a = self.arrays()
-        return FrictionParams(
-            stribeck_nm=list(a["stribeck_nm"] * scale),
-            stribeck_fast_s_per_rad=list(a["stribeck_fast_s_per_rad"]),
-            stribeck_slow_s_per_rad=list(a["stribeck_slow_s_per_rad"]),
-            coulomb_nm=list(a["coulomb_nm"] * scale),
-            coulomb_sharpness_s_per_rad=list(a["coulomb_sharpness_s_per_rad"]),
-            viscous_nm_s_per_rad=list(a["viscous_nm_s_per_rad"] * scale),
-        )
+        scale = np.broadcast_to(np.asarray(scale, dtype=float), (max(self.num_joints, 1),))
+        a = self.arrays(scale.size)
+        return FrictionParams(**{name: list(a[name] * scale if name in _LEVELS else a[name])
+                                 for name in FRICTION_FIELDS})
+
+
+_LEVELS = ("stribeck_nm", "coulomb_nm", "viscous_nm_s_per_rad")
+
+
+class _Given:
+    """The fields of a ``FrictionParams`` with the empty ones filled, for ``per_joint_arrays``."""
+
+    def __init__(self, fields: dict):
+        self.__dict__.update(fields)
 
 
 def friction_torque(params: dict[str, np.ndarray], velocity: np.ndarray) -> np.ndarray:
@@ -108,15 +142,17 @@ class JointFriction(Diagram):
     diagrams this way).
 
     Args:
-        params: the default coefficients (``FrictionParams``); their length sets n.
+        params: the default coefficients (``FrictionParams``); their length sets n unless
+            ``num_joints`` is given.
+        num_joints: n, for coefficients given with empty fields (``FrictionParams.none()``).
     """
 
-    def __init__(self, params: FrictionParams):
+    def __init__(self, params: FrictionParams, num_joints: int | None = None):
         Diagram.__init__(self)
         if not isinstance(params, FrictionParams):
             raise TypeError(f"params must be FrictionParams; got {type(params).__name__}")
-        self._params = params
-        n = params.num_joints
+        n = params.num_joints if num_joints is None else check_num_joints(num_joints)
+        self._params = params.for_joints(n)
         self._n = n
         x = MakeVectorVariable(2 * n, "x")
         g = MakeVectorVariable(6 * n, "g")
@@ -124,7 +160,7 @@ class JointFriction(Diagram):
         force = [-_friction(*(row[i] for row in rows), x[n + i], tanh=symbolic.tanh)
                  for i in range(n)]
         builder = DiagramBuilder()
-        self._coefficients = builder.AddSystem(ConstantVectorSource(self._flat(params)))
+        self._coefficients = builder.AddSystem(ConstantVectorSource(self._flat(self._params)))
         self._coefficients.set_name("coefficients")
         combine = builder.AddSystem(Multiplexer([2 * n, 6 * n]))
         expression = builder.AddSystem(expression_system(

@@ -40,7 +40,7 @@ class InertiaShaping(Diagram):
     ``controller_plant.ToSymbolic()``'s mass matrix that Drake evaluates in C++; a joint whose
     parent is the world does not change the mass matrix (the kinetic energy does not change
     when the whole chain turns or slides about a fixed axis), so its coordinate is set to
-    zero there, which keeps the expression short. Larger arms use ``CalcMassMatrix``.
+    zero there (``inertia_free_positions``), which keeps the expression short. Larger arms use ``CalcMassMatrix``.
 
     Args:
         controller_plant: a finalized ``MultibodyPlant`` with nq == nv (this system keeps a
@@ -95,16 +95,26 @@ class InertiaShaping(Diagram):
         return self._scale * self._plant.CalcMassMatrix(self._plant_context)
 
 
-def _symbolic_mass_matrix(plant: MultibodyPlant, q) -> np.ndarray:
-    """``plant``'s mass matrix as expressions of the variables ``q``, with the coordinates of
-    the one-degree-of-freedom joints on the world set to zero (M does not depend on them)."""
-    positions = np.array(list(q), dtype=object)
-    world = plant.world_body().index()
+def inertia_free_positions(plant: MultibodyPlant) -> list[int]:
+    """The positions ``plant``'s mass matrix depends on: all but those of a one-degree-of-
+    freedom revolute or prismatic joint whose parent is the world or welded to it (turning or
+    sliding the whole chain about a fixed axis changes no inertia the joints feel)."""
+    grounded = {body.index() for body in plant.GetBodiesWeldedTo(plant.world_body())}
+    fixed = set()
     for index in plant.GetJointIndices():
         joint = plant.get_joint(index)
-        if joint.num_positions() == 1 and joint.parent_body().index() == world \
+        if joint.num_positions() == 1 and joint.parent_body().index() in grounded \
                 and joint.type_name() in ("revolute", "prismatic"):
-            positions[joint.position_start()] = 0.0
+            fixed.add(joint.position_start())
+    return [k for k in range(plant.num_positions()) if k not in fixed]
+
+
+def _symbolic_mass_matrix(plant: MultibodyPlant, q) -> np.ndarray:
+    """``plant``'s mass matrix as expressions of the variables ``q``, with the coordinates it
+    does not depend on (``inertia_free_positions``) set to zero."""
+    positions = np.zeros(plant.num_positions(), dtype=object)
+    for k in inertia_free_positions(plant):
+        positions[k] = q[k]
     symbolic_plant = plant.ToSymbolic()
     context = symbolic_plant.CreateDefaultContext()
     symbolic_plant.SetPositions(context, positions)

@@ -5,6 +5,23 @@ import numbers
 import numpy as np
 
 
+def describe(value, limit: int = 60) -> str:
+    """A short text of ``value`` for a message: its ``repr`` when short, else its type and
+    size (a message never echoes a long list or a file)."""
+    text = repr(value)
+    if len(text) <= limit:
+        return text
+    if isinstance(value, (list, tuple)):
+        return f"a list of {len(value)} entries"
+    if isinstance(value, dict):
+        return f"a mapping of {len(value)} entries"
+    if isinstance(value, str):
+        return f"a string of {len(value)} characters"
+    if isinstance(value, np.ndarray):
+        return f"an array of shape {value.shape}"
+    return f"a {type(value).__name__}"
+
+
 def per_joint_arrays(kind: str, params, names, n: int, *, sign: str = "any") -> dict:
     """``{name: float array}`` for the fields ``names`` of dataclass ``params``.
 
@@ -33,16 +50,16 @@ def per_joint_arrays(kind: str, params, names, n: int, *, sign: str = "any") -> 
     for name in names:
         value = getattr(params, name)
         if not _numbers(value):
-            raise ValueError(f"{kind} '{name}' must be a list of numbers; got {value!r}")
+            raise ValueError(f"{kind} '{name}' must be a list of numbers; got {describe(value)}")
         array = np.asarray(value, dtype=float)
         if array.ndim != 1 or array.size != n:
-            raise ValueError(f"{kind} '{name}' must have {n} entries (one per joint); got {value!r}")
+            raise ValueError(f"{kind} '{name}' must have {n} entries (one per joint); got {describe(value)}")
         if not np.all(np.isfinite(array)):
-            raise ValueError(f"{kind} '{name}' must be finite; got {value!r}")
+            raise ValueError(f"{kind} '{name}' must be finite; got {describe(value)}")
         if sign == "positive" and not np.all(array > 0):
-            raise ValueError(f"{kind} '{name}' must be positive; got {value!r}")
+            raise ValueError(f"{kind} '{name}' must be positive; got {describe(value)}")
         if sign == "nonnegative" and not np.all(array >= 0):
-            raise ValueError(f"{kind} '{name}' must be >= 0; got {value!r}")
+            raise ValueError(f"{kind} '{name}' must be >= 0; got {describe(value)}")
         out[name] = array
     return out
 
@@ -74,5 +91,5 @@ def positive_limits(name: str, value, n: int) -> np.ndarray:
     array = np.asarray(value, dtype=float) if _numbers(value) else None
     if array is None or array.shape != (n,) or not np.all(np.isfinite(array)) \
             or np.any(array <= 0):
-        raise ValueError(f"{name} must hold {n} positive numbers; got {value!r}")
+        raise ValueError(f"{name} must hold {n} positive numbers; got {describe(value)}")
     return array

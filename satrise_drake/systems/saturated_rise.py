@@ -24,6 +24,8 @@ from satrise_drake.systems.law import TrackingLaw_
 from satrise_drake.systems.scalars import SCALARS
 
 SIGN_MODES = ("witness", "plain")
+# The layout of the ``signals`` output: these four, n entries each.
+SIGNALS = ("e1", "e2", "tanh_e_f", "tanh_v")
 
 
 def check_sign_mode(sign_mode: str) -> str:
@@ -84,7 +86,7 @@ class _SaturatedRise:
     ``estimated_state`` is ``[q, q']`` and ``desired_state`` is ``[q_d, q_d']`` (size 2n each).
     ``control`` is ``u = gamma1 Tanh(v)``, eq. (11), so ``|u_i| <= gamma1_i`` always; it is an
     acceleration-level input (section VI applies ``tau = M(q) u``, see ``InertiaShaping``).
-    ``signals`` is ``[e1, e2, Tanh(e_f), Tanh(v)]`` (size 4n), eqs. (5), (6).
+    ``signals`` is ``[e1, e2, Tanh(e_f), Tanh(v)]`` (``SIGNALS``, size 4n), eqs. (5), (6).
 
     The state holds the filter states e_f, eq. (8), and v, eq. (12), in the coordinates of
     ``projection`` (see ``StateProjection``): by default ``Tanh(e_f)`` and ``Tanh(v)``, which
@@ -160,7 +162,7 @@ class _SaturatedRise:
         self._count_slice = self._extra_layout["count"]
         self._held_sign = sign_mode == "witness" and not self.is_sampled
         self._signals = self.DeclareVectorOutputPort(
-            "signals", 4 * n, self._CalcSignals,
+            "signals", len(SIGNALS) * n, self._CalcSignals,
             prerequisites_of_calc={self.xd_ticket() if self.is_sampled else self.xc_ticket(),
                                    self.all_input_ports_ticket()})
         self._witnesses = []
@@ -197,10 +199,6 @@ class _SaturatedRise:
     def switch_counts(self, context: Context) -> np.ndarray:
         """Sign switches of each e2_i so far in this Context (ints, one per joint)."""
         return self._extra_values(context, "count").astype(int)
-
-    def sign_mode_values(self, context: Context) -> np.ndarray:
-        """The sign held for ``sgn(e2)`` of eq. (12), +1 or -1 per joint."""
-        return self._extra_values(context, "sign")
 
     def set_sign_mode_values(self, context: Context, signs) -> None:
         """Sets the held sign (normally set from e2 at initialization and by the witnesses)."""

@@ -38,6 +38,33 @@ class _StateSignal:
         return self.GetOutputPort("state")
 
 
+def check_counts(counts_per_revolution, num_joints: int) -> np.ndarray:
+    """Encoder counts per revolution, one per joint (a number is every joint's).
+
+    Raises:
+        ValueError: unless whole numbers >= 1.
+    """
+    counts = np.broadcast_to(np.asarray(counts_per_revolution, dtype=float), (num_joints,))
+    if not np.all(np.isfinite(counts)) or np.any(counts < 1) or np.any(counts != np.round(counts)):
+        raise ValueError("encoder counts_per_revolution must be whole numbers >= 1; got "
+                         f"{counts_per_revolution!r}")
+    return counts.copy()
+
+
+def check_noise(std_rad, num_joints: int, seed) -> np.ndarray:
+    """The noise's standard deviation per joint (a number is every joint's).
+
+    Raises:
+        ValueError: unless finite and >= 0, with a non-negative whole seed.
+    """
+    std = np.broadcast_to(np.asarray(std_rad, dtype=float), (num_joints,))
+    if not np.all(np.isfinite(std)) or np.any(std < 0):
+        raise ValueError(f"position noise std must be finite and >= 0; got {std_rad!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"noise seed must be a non-negative integer; got {seed!r}")
+    return std.copy()
+
+
 class EncoderQuantizer(_StateSignal, Diagram):
     """Rounds positions to whole encoder counts: ``q_m = round(q / d) d``, ``d = 2 pi / N``.
 
@@ -58,12 +85,8 @@ class EncoderQuantizer(_StateSignal, Diagram):
 
     def __init__(self, num_joints: int, counts_per_revolution):
         Diagram.__init__(self)
-        num_joints = check_num_joints(num_joints)
-        counts = np.broadcast_to(np.asarray(counts_per_revolution, dtype=float), (num_joints,))
-        if not np.all(np.isfinite(counts)) or np.any(counts < 1) or np.any(counts != np.round(counts)):
-            raise ValueError("encoder counts_per_revolution must be whole numbers >= 1; got "
-                             f"{counts_per_revolution!r}")
-        n = num_joints
+        n = check_num_joints(num_joints)
+        counts = check_counts(counts_per_revolution, n)
         self._step = 2 * np.pi / counts
         x = MakeVectorVariable(2 * n, "x")
         rounded = [symbolic.floor(x[i] / float(self._step[i]) + 0.5) * float(self._step[i])
@@ -109,16 +132,11 @@ class PositionNoise(_StateSignal, Diagram):
 
     def __init__(self, num_joints: int, std_rad, period: float, seed: int = 0):
         Diagram.__init__(self)
-        num_joints = check_num_joints(num_joints)
-        std = np.broadcast_to(np.asarray(std_rad, dtype=float), (num_joints,))
-        if not np.all(np.isfinite(std)) or np.any(std < 0):
-            raise ValueError(f"position noise std must be finite and >= 0; got {std_rad!r}")
+        n = check_num_joints(num_joints)
+        std = check_noise(std_rad, n, seed)
         if not period > 0:
             raise ValueError(f"position noise period must be positive; got {period}")
-        if int(seed) != seed or seed < 0:
-            raise ValueError(f"noise seed must be a non-negative integer; got {seed!r}")
-        n = num_joints
-        self._noise = _NoiseSource(std.copy(), float(period), int(seed))
+        self._noise = _NoiseSource(std, float(period), int(seed))
         builder = DiagramBuilder()
         builder.AddSystem(self._noise)
         total = builder.AddSystem(Adder(2, 2 * n))

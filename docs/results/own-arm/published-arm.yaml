@@ -6,6 +6,8 @@ name: published-arm
 model: published_arm.urdf
 duration_s: 10.0
 steady_state_from_s: 5.0
+# The paper's start, a full turn off the trajectory.
+initial_position_deg: [360.0, -180.0]
 # tau = M(q) u with |u_i| <= gamma1_i = (52, 13) rad/s^2 asks at most
 # (p1 + 2 p3) 52 + (p2 + p3) 13 = 212 N m and (p2 + p3) 52 + p2 13 = 25 N m.
 torque_limits_nm: [250.0, 40.0]

@@ -1,5 +1,5 @@
 # satrise-drake tune: best of 60 trials: summed steady-state RMS error 0.07761 deg
-adaptive_bounded:
+adaptive-bounded:
   alpha: [100.00000000000004, 100.00000000000004]
   gamma: [54.598150033144236, 5.459815003314424, 5.459815003314424, 272.9907501657212,
     27.299075016572118]

@@ -1,0 +1,48 @@
+"""The ``satrise-drake`` command: a thin layer over functions that return data.
+
+Each command is a module of this package: its parser beside the function it calls
+(``add_parser(commands)`` and ``run(args)``). ``main`` installs the signal handlers first and
+only then imports the commands (Drake and the package, about a second): a SIGTERM or Ctrl-C
+at any moment of the start-up ends the command as cleanly as later (exit 130, one line).
+"""
+
+from __future__ import annotations
+
+import importlib
+import signal
+import sys
+import threading
+
+from satrise_drake.cli.prog import PROG
+# The command modules, in the order of the help text.
+COMMANDS = ("simulate", "compare", "robustness", "margins", "sweep", "tune", "region", "urdf",
+            "screenshot", "scenarios")
+
+
+def _terminate(signum, frame):
+    raise KeyboardInterrupt  # SIGTERM ends a command as SIGINT does: nothing half-written
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Runs one command; its exit code: 0, 1 (a run or a study failed), 2 (refused: one
+    line naming the problem), 130 (interrupted)."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _terminate)
+    try:
+        # After the handlers, by design: the commands import Drake (see the docstring).
+        common = importlib.import_module("satrise_drake.cli.common")
+        modules = [importlib.import_module(f"satrise_drake.cli.{name}") for name in COMMANDS]
+        common.reset_limits()
+        parser = common.make_parser(modules)
+        args = parser.parse_args(argv)
+        common.apply_limits(args)
+        return args.run(args)
+    except ValueError as error:
+        print(f"{PROG}: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+
+
+__all__ = ["COMMANDS", "PROG", "main"]

@@ -1,0 +1,24 @@
+"""``satrise-drake screenshot``: an exported page rendered to PNG in headless Chromium."""
+
+from __future__ import annotations
+
+from satrise_drake.cli.common import finite_float, window_size
+from satrise_drake.outputs.browser import screenshot_html
+
+
+def add_parser(commands):
+    command = commands.add_parser(
+        "screenshot", help="render an exported HTML file to PNG in headless Chromium")
+    command.add_argument("html", metavar="FILE", help="the HTML file")
+    command.add_argument("--out", required=True, metavar="PNG", help="the PNG to write")
+    command.add_argument("--at", type=finite_float, default=1.0, metavar="S",
+                         help="seconds of animation to play before the picture (default 1)")
+    command.add_argument("--size", type=window_size, default=(1000, 700), metavar="WxH",
+                         help="the browser window in pixels (default 1000x700; a tall window "
+                              "takes a whole page)")
+    return command
+
+
+def run(args) -> int:
+    print(screenshot_html(args.html, args.out, at_s=args.at, size=args.size))
+    return 0
