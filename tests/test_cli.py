@@ -58,7 +58,7 @@ def test_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys, args, messag
 
 def test_bad_scenario_file_names_the_field(tmp_path, capsys):
     path = tmp_path / "bad.yaml"
-    path.write_text("saturated_rise:\n  gains:\n    gamma1: [52.0, 0.0]\n")
+    path.write_text("controllers:\n  saturated-rise:\n    gains:\n      gamma1: [52.0, 0.0]\n")
     assert main(["simulate", "--scenario", str(path), "--out", str(tmp_path / "o"), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "gain 'gamma1' must be positive" in err

@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 
 from satrise_drake.assembly import build_experiment, controller_names, load_scenario
+from satrise_drake.assembly.sensors.position_freeze import PositionFreezeConfig
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 sys.path.insert(0, str(DOCS / "_ext"))
@@ -123,8 +124,7 @@ def test_port_diagrams_name_the_ports_of_their_systems():
     scenario = load_scenario("paper-experiment-hardware")
     scenario.disturbance.sine_amplitude_nm = [1.0, 0.1]
     scenario.disturbance.sine_frequency_rad_s = [3.0, 3.0]
-    scenario.sensor_fault.position_freeze_start_s = 1.0
-    scenario.sensor_fault.position_freeze_duration_s = 0.1
+    scenario.sensors["position_freeze"] = PositionFreezeConfig(start_s=1.0, duration_s=0.1)
     checked = set()
     for controller in controller_names():
         diagram = build_experiment(scenario, controller).diagram
@@ -161,14 +161,13 @@ def test_the_port_diagram_is_an_svg_of_its_ports():
         pydrake_system.parse_block("name: X\ninputs: [a]")
 
 
-@pytest.mark.parametrize(("controller", "block"), [("pid-antiwindup", "pid_antiwindup"),
-                                                   ("adaptive-bounded", "adaptive_bounded")])
-def test_the_shipped_baseline_gains_are_the_stored_searches(controller, block):
+@pytest.mark.parametrize("controller", ["pid-antiwindup", "adaptive-bounded"])
+def test_the_shipped_baseline_gains_are_the_stored_searches(controller):
     """The documentation says the scenario's baseline gains are `tune`'s: the best feasible
     trial of the stored search equals the shipped block to its six digits."""
     rows = results.load(f"tune/{controller}/history.parquet")
     best = min((r for r in rows if r["feasible"]), key=lambda r: r["value"])
-    shipped = getattr(load_scenario("paper-experiment"), block)
+    shipped = load_scenario("paper-experiment").controllers[controller]
     compared = 0
     for key, value in best.items():
         name, _, index = key.partition("[")

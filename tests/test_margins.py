@@ -300,4 +300,5 @@ def test_bad_margins_options_are_refused(tmp_path, capsys):
     assert run_cli(["margins", "--break-at", "elbow", "--out", str(out)]) == 2
     assert run_cli(["margins", "--points", "5000", "--out", str(out)]) == 2
     err = capsys.readouterr().err
-    assert "above the limit of 1000" in err and not out.exists()
+    assert "points must be a whole number from 1 to 1000; got 5000" in err
+    assert not out.exists()

@@ -168,7 +168,7 @@ def test_robustness_command_writes_its_report(tmp_path, capsys):
     cases.write_text(
         "duration_s: 0.3\nsteady_state_from_s: 0.15\ncases:\n  - name: nominal\n"
         "  - name: fault\n    overrides:\n"
-        "      sensor_fault: {position_freeze_start_s: 0.1, position_freeze_duration_s: 0.05}\n")
+        "      sensors: {position_freeze: {start_s: 0.1, duration_s: 0.05}}\n")
     out = tmp_path / "rob"
     assert main(["robustness", "--cases", str(cases), "--out", str(out), "--quiet"]) == 0
     data = json.loads((out / "robustness.json").read_text())

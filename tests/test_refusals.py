@@ -74,10 +74,11 @@ SCENARIOS = {
     "a key written twice": ("duration_s: 1\nduration_s: 2\n", "appears twice"),
     "a hidden root key": ("_notes: 1\n", "unknown field '_notes'"),
     "a seed that is not whole":
-        (("control_period_s: 0.001\nsensors:\n  position_noise_std_rad: 1.0e-5\n"
-         "  noise_seed: 1.5\n"), "whole number"),
+        (("control_period_s: 0.001\nsensors:\n  position_noise:\n    std_rad: 1.0e-5\n"
+         "    seed: 1.5\n"), "whole number"),
     "encoder counts that are not whole":
-        ("control_period_s: 0.001\nsensors:\n  encoder_counts_per_rev: 1000.5\n", "whole number"),
+        ("control_period_s: 0.001\nsensors:\n  encoder:\n    counts_per_rev: 1000.5\n",
+         "whole number"),
     "logs at 100 MHz": ("simulation:\n  log_period_s: 1.0e-8\n", "log_period_s"),
     "a controller at 1 GHz": ("control_period_s: 1.0e-9\n", "control_period_s"),
     "a largest step of a nanosecond":

@@ -141,7 +141,7 @@ def test_sampled_form_approaches_the_continuous_one(controller):
 @pytest.mark.slow
 def test_hardware_scenario_runs_every_controller():
     scenario = load_scenario("paper-experiment-hardware")
-    assert scenario.control_period_s == 1e-3 and scenario.sensors.encoder_counts_per_rev == 614400
+    assert scenario.control_period_s == 1e-3 and scenario.sensors["encoder"].counts_per_rev == 614400
     for controller in ("saturated-rise", "pid-antiwindup", "adaptive-bounded"):
         run = simulate(scenario, controller, duration_s=0.5)
         assert run.summary.all_finite
@@ -156,7 +156,7 @@ def test_hardware_scenario_runs_every_controller():
 
 def test_sensors_need_a_sampled_loop(tmp_path):
     path = tmp_path / "s.yaml"
-    path.write_text("sensors:\n  encoder_counts_per_rev: 1000\n")
+    path.write_text("sensors:\n  encoder:\n    counts_per_rev: 1000\n")
     with pytest.raises(ValueError, match="control_period_s"):
         load_scenario(str(path))
     path.write_text("control_period_s: -0.001\n")

@@ -24,20 +24,88 @@ def write(tmp_path, text):
 
 
 def test_user_file_overrides_defaults(tmp_path):
-    scenario = load_scenario(write(tmp_path, "duration_s: 2.5\nsaturated_rise:\n  sign_mode: plain\n"))
+    scenario = load_scenario(write(
+        tmp_path, "duration_s: 2.5\ncontrollers:\n  saturated-rise:\n    sign_mode: plain\n"))
     assert scenario.duration_s == 2.5 and scenario.controllers["saturated-rise"].sign_mode == "plain"
-    assert scenario.initial_position_deg == [360.0, -180.0]
+    # What the file leaves out: the paper's arm and gains, starting at rest on the trajectory's
+    # start (q_d(0) = 0 under the ramp), without friction; no other controller's block.
+    assert scenario.initial_position_deg == [0.0, 0.0]
+    assert scenario.initial_velocity_deg_s == [0.0, 0.0]
+    assert scenario.friction.coulomb_nm == [0.0, 0.0] and scenario.friction.is_none
+    assert list(scenario.controllers) == ["saturated-rise"] and scenario.sensors == {}
+    assert scenario.controllers["saturated-rise"].gains.gamma1 == [52.0, 13.0]
+
+
+THREE_LINKS = """model: three_link_arm.urdf
+trajectory: {offset_deg: [10, 20, 30], amplitude_deg: [5, 5, 5], frequency_rad_s: [1, 1, 1],
+             ramp_per_s3: [1, 1, 1]}
+torque_limits_nm: [20, 10, 5]
+controllers:
+  saturated-rise:
+    gains: {alpha1: [6, 6, 6], alpha2: [8, 8, 8], alpha3: [45, 45, 45], gamma1: [40, 40, 40],
+            gamma2: [20, 20, 20], beta: [3, 3, 3]}
+"""
+
+
+def test_a_scenario_of_another_arm_states_only_what_it_runs(tmp_path):
+    """Per-joint fields follow the model's joints: friction none, at rest, from q_d(0)."""
+    scenario = load_scenario(write(tmp_path, THREE_LINKS))
+    assert scenario.num_joints == 3
+    assert scenario.friction.coulomb_nm == [0.0] * 3
+    assert scenario.friction.coulomb_sharpness_s_per_rad == [20.0] * 3  # the default rate
+    assert scenario.initial_velocity_deg_s == [0.0] * 3
+    # Section VI's form starts at q_d(0) = 0 (its ramp 1 - exp(-c t^3) is 0 at t = 0).
+    assert scenario.initial_position_deg == [0.0] * 3
+    partial = THREE_LINKS + "friction: {coulomb_nm: [0.1, 0.2, 0.3]}\n"
+    friction = load_scenario(write(tmp_path, partial)).friction
+    assert friction.coulomb_nm == [0.1, 0.2, 0.3] and friction.viscous_nm_s_per_rad == [0.0] * 3
+
+
+@pytest.mark.parametrize("drop, match", [
+    ("trajectory", r"scenario 'trajectory': trajectory 'offset_deg' must have 3 entries"),
+    ("torque_limits_nm", r"'torque_limits_nm' must hold 3 positive numbers"),
+])
+def test_what_has_no_meaning_for_another_arm_is_asked_for_by_name(tmp_path, drop, match):
+    lines = THREE_LINKS.splitlines(keepends=True)
+    start = next(i for i, line in enumerate(lines) if line.startswith(drop))
+    end = next((i for i in range(start + 1, len(lines)) if not lines[i].startswith(" ")),
+               len(lines))
+    with pytest.raises(ValueError, match=match):
+        load_scenario(write(tmp_path, "".join(lines[:start] + lines[end:])))
+
+
+def test_a_block_of_a_controller_that_does_not_apply_is_refused(tmp_path):
+    text = THREE_LINKS + "  adaptive-bounded: {}\n"
+    with pytest.raises(ValueError, match=r"scenario 'controllers.adaptive-bounded': the adaptive "
+                                         r"law has the planar two-link arm's regressor"):
+        load_scenario(write(tmp_path, text))
+
+
+@pytest.mark.parametrize("text, match", [
+    ("saturated_rise:\n  sign_mode: plain\n",
+     r"'saturated_rise' is a controller's block: write it under 'controllers:'"),
+    ("sensor_fault: {position_freeze_start_s: 1.0}\n", r"'sensor_fault' is now sensors:"),
+    ("control_period_s: 0.001\nsensors: {encoder_counts_per_rev: 614400}\n",
+     r"the sensors are blocks by name now"),
+    ("controllers: {computed-torque: {}}\n", r"unknown controller 'computed-torque'"),
+    ("sensors: {gyro: {}}\n", r"unknown sensor 'gyro'"),
+])
+def test_the_earlier_format_and_unknown_blocks_are_named(tmp_path, text, match):
+    with pytest.raises(ValueError, match=match):
+        load_scenario(write(tmp_path, text))
 
 
 @pytest.mark.parametrize("text, match", [
     ("durration_s: 3\n", "durration_s"),
     ("duration_s: fast\n", "duration_s"),
     ("duration_s: -1\n", "'duration_s' must be positive"),
-    ("saturated_rise:\n  gains:\n    gamma1: [52.0]\n", "gain 'gamma1' must have 2 entries"),
-    ("saturated_rise:\n  gains:\n    beta: [3.8, -3.8]\n", "gain 'beta' must be positive"),
+    ("controllers:\n  saturated-rise:\n    gains:\n      gamma1: [52.0]\n",
+     "scenario 'controllers.saturated-rise': gain 'gamma1' must have 2 entries"),
+    ("controllers:\n  saturated-rise:\n    gains:\n      beta: [3.8, -3.8]\n",
+     "gain 'beta' must be positive"),
     ("initial_position_deg: [.nan, 0.0]\n", "initial_position_deg"),
     ("simulation:\n  simulator:\n    max_step_size: 0\n", "simulation.simulator.max_step_size"),
-    ("saturated_rise:\n  sign_mode: sometimes\n", "sign_mode"),
+    ("controllers:\n  saturated-rise:\n    sign_mode: sometimes\n", "sign_mode"),
 ])
 def test_bad_scenarios_are_rejected_by_field(tmp_path, text, match):
     with pytest.raises(ValueError, match=match):

@@ -255,7 +255,7 @@ class Table:
 
 
 def _label(name: str) -> str:
-    from satrise_drake.assembly.controllers import controller_label
+    from satrise_drake.assembly.registry import controller_label
 
     try:
         return controller_label(name)
@@ -264,7 +264,7 @@ def _label(name: str) -> str:
 
 
 def _paper(name: str) -> dict | None:
-    from satrise_drake.assembly.controllers import controller_spec
+    from satrise_drake.assembly.registry import controller_spec
 
     try:
         return controller_spec(name).paper_hardware

@@ -271,6 +271,7 @@ def apply_overrides(scenario: Scenario, overrides: dict) -> "Scenario":
 def _merged(scenario: Scenario, raw: dict) -> "Scenario":
     """``scenario`` with the document ``raw`` (a scenario file's fields) read over it."""
     raw = dict(raw)
+    _moved(raw)
     blocks = {name: raw.pop(name) for name in BLOCK_FIELDS if name in raw}
     result = load_typed(Scenario, raw, defaults=copy.deepcopy(scenario))
     for name, lookup in BLOCK_FIELDS.items():
@@ -295,6 +296,34 @@ def _merged(scenario: Scenario, raw: dict) -> "Scenario":
     return result
 
 
+# Fields of the scenario format before the registries, and where they went.
+_MOVED = {"sensor_fault": "sensors: {position_freeze: {start_s, duration_s}}"}
+
+
+def _moved(raw: dict) -> None:
+    """Names where a field of the earlier format went (a controller's block, the sensors)."""
+    for key in raw:
+        name = str(key).replace("_", "-")
+        if key not in Scenario.__dataclass_fields__ and name in controller_names():
+            raise ValueError(f"scenario field {key!r} is a controller's block: write it under "
+                             f"'controllers:' by the controller's name, as "
+                             f"'controllers: {{{name}: ...}}'")
+        if key in _MOVED:
+            raise ValueError(f"scenario field {key!r} is now {_MOVED[key]}")
+    sensors = raw.get("sensors")
+    if isinstance(sensors, dict):
+        flat = sorted(k for k in sensors if k not in sensor_names())
+        if flat and any(k in _FLAT_SENSOR_FIELDS for k in flat):
+            raise ValueError(f"scenario field 'sensors.{flat[0]}': the sensors are blocks by "
+                             f"name now ({', '.join(sensor_names())}), e.g. 'sensors: "
+                             "{encoder: {counts_per_rev: 614400}}'")
+
+
+_FLAT_SENSOR_FIELDS = ("encoder_counts_per_rev", "backward_difference_velocity",
+                       "velocity_filter_cutoff_hz", "velocity_filter_damping",
+                       "position_noise_std_rad", "noise_seed")
+
+
 def load_gains_file(path: str) -> dict:
     """Reads a gains file (as ``satrise-drake tune`` and ``design`` write it): a mapping of
     registered controller names to their blocks; returns it as scenario overrides
@@ -309,8 +338,10 @@ def load_gains_file(path: str) -> dict:
                          f"({', '.join(controller_names())})")
     for name in raw:
         if name not in controller_names():
+            hint = str(name).replace("_", "-")
+            hint = f"; write {hint!r}" if hint in controller_names() else ""
             raise ValueError(f"gains file {path!r}: unknown controller {describe(name)} "
-                             f"(known: {', '.join(controller_names())})")
+                             f"(known: {', '.join(controller_names())}){hint}")
     return {"controllers": raw}
 
 

@@ -120,8 +120,9 @@ def check_fields(schema, raw, prefix: str = "", kind: str = "scenario") -> None:
             raise ValueError(f"{kind} field {name!r} must be a string; got {describe(value)}")
         elif origin is list:
             (item,) = typing.get_args(hint) or (float,)
+            what = {float: "a list of numbers", str: "a list of strings"}.get(item, "a list")
             if not isinstance(value, list):
-                raise ValueError(f"{kind} field {name!r} must be a list; got {describe(value)}")
+                raise ValueError(f"{kind} field {name!r} must be {what}; got {describe(value)}")
             if item is float and not all(_is_number(v) for v in value):
                 raise ValueError(f"{kind} field {name!r} must be a list of numbers; got "
                                  f"{describe(value)}")

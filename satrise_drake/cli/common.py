@@ -26,7 +26,8 @@ from satrise_drake.cli.prog import PROG
 class _TerminalBar:
     """A one-line bar on a terminal's stderr; silent elsewhere."""
 
-    def __init__(self, stream=sys.stderr, width: int = 30):
+    def __init__(self, stream=None, width: int = 30):
+        stream = sys.stderr if stream is None else stream
         self._stream = stream
         self._width = width
         self._enabled = hasattr(stream, "isatty") and stream.isatty()
@@ -52,7 +53,7 @@ class ProgressBar(_TerminalBar):
 class RunCounter(_TerminalBar):
     """Finished runs: ``progress(done, total)``."""
 
-    def __init__(self, what: str = "runs", stream=sys.stderr, width: int = 30):
+    def __init__(self, what: str = "runs", stream=None, width: int = 30):
         super().__init__(stream, width)
         self._what = what
 
@@ -250,9 +251,10 @@ def merge(into: dict, more: dict) -> dict:
     return into
 
 
-def scenario_of(args, name: str | None = None) -> Scenario:
+def scenario_of(args, name: str | None = None, *, window: bool = True) -> Scenario:
     """The scenario a command's options give: ``--scenario`` (or ``name``), with ``--gains``
-    and ``--set`` applied, and ``--duration`` and ``--steady-from`` where the command has them."""
+    and ``--set`` applied, and (``window``) ``--duration`` and ``--steady-from`` where the
+    command has them (``with_window`` applies them later)."""
     scenario = load_scenario(name or args.scenario)
     changes: dict = {}
     if getattr(args, "gains", None):
@@ -261,6 +263,11 @@ def scenario_of(args, name: str | None = None) -> Scenario:
         merge(changes, nested(path, value))
     if changes:
         scenario = apply_overrides(scenario, changes)
+    return with_window(args, scenario) if window else scenario
+
+
+def with_window(args, scenario: Scenario) -> Scenario:
+    """``scenario`` with the command's ``--duration`` and ``--steady-from``, if it has them."""
     if hasattr(args, "duration") or hasattr(args, "steady_from"):
         scenario = scenario.with_run_window(getattr(args, "duration", None),
                                             getattr(args, "steady_from", None))

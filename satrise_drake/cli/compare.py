@@ -17,6 +17,7 @@ from satrise_drake.cli.common import (
     scenario_changes,
     scenario_of,
     scenario_option,
+    with_window,
 )
 from satrise_drake.cli.simulate import html_options, write_html
 from satrise_drake.outputs.comparison import write_comparison
@@ -44,12 +45,13 @@ def add_parser(commands):
 def run(args) -> int:
     out = check_output_path(args.out)
     html = None if args.html is None else check_output_file(args.html, "HTML file", inside=out)
-    scenario = scenario_of(args)
+    scenario = scenario_of(args, window=False)
     beside = scenario.reference_scenario if args.beside is None else args.beside
-    reference_scenario = None
-    if beside:  # a bad name fails before any run
-        reference_scenario = load_scenario(beside).with_run_window(
-            scenario.duration_s, scenario.steady_state_from_s)
+    reference_scenario = load_scenario(beside) if beside else None  # a bad name fails first
+    scenario = with_window(args, scenario)
+    if reference_scenario is not None:
+        reference_scenario = reference_scenario.with_run_window(scenario.duration_s,
+                                                                scenario.steady_state_from_s)
 
     def progress(name):
         if args.quiet:

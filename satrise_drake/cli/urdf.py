@@ -4,7 +4,7 @@ links."""
 from __future__ import annotations
 
 from satrise_drake.assembly.planar_arm import FROM_P_DEFAULTS, PlanarTwoLinkArm, planar_arm_urdf
-from satrise_drake.cli.common import finite_float, info
+from satrise_drake.cli.common import info
 from satrise_drake.outputs.files import atomic_write_text, check_output_file
 
 
@@ -12,7 +12,7 @@ def add_parser(commands):
     command = commands.add_parser(
         "urdf", help="write the URDF of a planar two-link arm given by (p1, p2, p3) or by its "
                      "links")
-    command.add_argument("--p", nargs=3, type=finite_float, metavar=("P1", "P2", "P3"),
+    command.add_argument("--p", nargs=3, type=float, metavar=("P1", "P2", "P3"),
                          help="the lumped inertias of M(q) = [[p1 + 2 p3 c2, p2 + p3 c2], "
                               "[p2 + p3 c2, p2]] [kg m^2]; the links follow from --l1, --l2, "
                               "--m1, --m2, --lc1")
@@ -20,7 +20,7 @@ def add_parser(commands):
                        ("l2", "link 2's length [m], visuals only"),
                        ("m1", "link 1's mass [kg]"), ("m2", "link 2's mass [kg]"),
                        ("lc1", "link 1's centre of mass from joint 1 [m]")):
-        command.add_argument(f"--{name}", type=finite_float, metavar="X",
+        command.add_argument(f"--{name}", type=float, metavar="X",
                              help=f"with --p: {what} (default {FROM_P_DEFAULTS[name]:g}, the "
                                   "shipped arm's)")
     for option, what in (("--masses", "the links' masses [kg] (with --lengths, --com, "
@@ -30,10 +30,10 @@ def add_parser(commands):
                                    "link [m]"),
                          ("--inertias", "each link's inertia about its centre of mass and "
                                         "the joint axis [kg m^2]")):
-        command.add_argument(option, nargs=2, type=finite_float, metavar=("X1", "X2"),
+        command.add_argument(option, nargs=2, type=float, metavar=("X1", "X2"),
                              help=what)
     for link in (1, 2):
-        command.add_argument(f"--moments{link}", nargs=2, type=finite_float,
+        command.add_argument(f"--moments{link}", nargs=2, type=float,
                              metavar=("IXX", "IYY"),
                              help=f"link {link}'s other principal moments about its centre of "
                                   "mass, along and across the link [kg m^2] (default: a flat "

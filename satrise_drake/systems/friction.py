@@ -55,8 +55,10 @@ class FrictionParams:
 
     @property
     def num_joints(self) -> int:
-        """The joints the coefficients are given for (0 when every field is empty)."""
-        return max(int(np.size(getattr(self, name))) for name in FRICTION_FIELDS)
+        """The joints the coefficients are given for: ``coulomb_nm``'s length, or the longest
+        field's when it is empty (0 when every field is empty)."""
+        return int(np.size(self.coulomb_nm)) or max(
+            int(np.size(getattr(self, name))) for name in FRICTION_FIELDS)
 
     @property
     def is_none(self) -> bool:

@@ -20,13 +20,14 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 SAMPLES = 12
 
-# name: (controller, overrides of the paper-experiment scenario); "chain3" is a planar
-# three-link chain (tests/helpers.chain_urdf) written to a file at run time.
+# name: (controller, overrides of the paper-experiment scenario, in today's scenario format);
+# "chain3" is a planar three-link chain (tests/helpers.chain_urdf) written to a file at run
+# time.
 CASES = {
     "rise": ("saturated-rise", {}),
-    "rise-plain-raw": ("saturated-rise", {"saturated_rise": {
+    "rise-plain-raw": ("saturated-rise", {"controllers": {"saturated-rise": {
         "sign_mode": "plain", "projection": {"coordinates": "raw", "e_f_bound": 2.0,
-                                             "v_bound": 3.0}}}),
+                                             "v_bound": 3.0}}}}),
     "rise-mismatch-disturbance": ("saturated-rise", {
         "controller_inertia_scale": 1.2,
         "disturbance": {"sine_amplitude_nm": [2.0, 0.5], "sine_frequency_rad_s": [3.0, 5.0],
@@ -44,10 +45,12 @@ CASES = {
                      "stribeck_slow_s_per_rad": [1.25] * 3, "coulomb_nm": [0.4, 0.2, 0.1],
                      "coulomb_sharpness_s_per_rad": [5.0] * 3,
                      "viscous_nm_s_per_rad": [0.2, 0.1, 0.05]},
-        "saturated_rise": {"gains": {"alpha1": [6.0] * 3, "alpha2": [8.0] * 3,
-                                     "alpha3": [45.0] * 3, "gamma1": [40.0, 30.0, 20.0],
-                                     "gamma2": [20.0] * 3, "beta": [3.0] * 3}},
-        "pid_antiwindup": {"kp": [100.0] * 3, "ki": [10.0] * 3, "kd": [10.0] * 3}}),
+        "controllers": {
+            "saturated-rise": {"gains": {"alpha1": [6.0] * 3, "alpha2": [8.0] * 3,
+                                         "alpha3": [45.0] * 3, "gamma1": [40.0, 30.0, 20.0],
+                                         "gamma2": [20.0] * 3, "beta": [3.0] * 3}},
+            "pid-antiwindup": {"kp": [100.0] * 3, "ki": [10.0] * 3, "kd": [10.0] * 3},
+            "adaptive-bounded": None}}),
 }
 
 
