@@ -35,8 +35,45 @@ _PUBLIC = {
         "TrajectoryParams"),
 }
 _MODULE_OF = {name: module for module, names in _PUBLIC.items() for name in names}
+# (`__all__` below lists the same names, literally, for the tools that read it.)
 
-__all__ = sorted(_MODULE_OF) + ["__version__"]
+__all__ = [
+    "CONTEXT_FIELDS",
+    "AdaptiveBoundedTorqueController",
+    "AdaptiveGains",
+    "Comparison",
+    "ControllerSpec",
+    "DesiredTrajectory",
+    "FrictionParams",
+    "InertiaShaping",
+    "JointFriction",
+    "PidAntiWindupController",
+    "PidGains",
+    "PlanarTwoLinkArm",
+    "Run",
+    "SaturatedRiseController",
+    "SaturatedRiseGains",
+    "Scenario",
+    "SensorSpec",
+    "StateProjection",
+    "Summary",
+    "TrackingLoop",
+    "TrajectoryParams",
+    "__version__",
+    "add_tracking_loop",
+    "build_experiment",
+    "compare",
+    "configure_simulator",
+    "controller_names",
+    "load_arm",
+    "load_scenario",
+    "planar_arm_urdf",
+    "register_controller",
+    "register_sensor",
+    "simulate",
+    "unregister_controller",
+    "unregister_sensor",
+]
 
 
 def __getattr__(name: str):

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue, InitializeAutoDiff
 
-from satrise_drake.assembly.registry import controller_names
 from satrise_drake.assembly.experiment import build_experiment, set_context
+from satrise_drake.assembly.registry import controller_names
 from satrise_drake.assembly.scenario import load_scenario
 from satrise_drake.systems import SaturatedRiseController, SaturatedRiseGains
 from satrise_drake.systems.disturbance import DisturbanceTorque

@@ -96,8 +96,14 @@ def test_bench_writes_its_table(tmp_path, capsys):
     cost = results["controller_cost"]
     assert 0 < cost["sampled_us_per_sample"] < cost["budget_us"]
     loop = results["loop_derivative"]
-    assert loop["loop_us"] > loop["plant_us"] > 0
-    assert loop["ratio"] == pytest.approx(loop["loop_us"] / loop["plant_us"])
+    # The loop's evaluation holds the plant's and the law's (a Python callback): several
+    # times the plant alone, far from a hundred.
+    assert 1.5 < loop["loop_us"] / loop["plant_us"] < 100
+    deviation = {row["variant"]: row["max_e1_deviation_deg"] for row in results["variants"]}
+    # Each variant against its own tight reference: the continuous forms to hundredths of a
+    # degree in 0.3 s, the sampled one (the same sample instants) to far less.
+    assert deviation["witness"] < 0.05 and deviation["plain"] < 0.05
+    assert deviation["sampled"] < 1e-3
     assert {t["name"] for t in results["targets"]} >= {"witness speed-up over the matched peer",
                                                        "hardware real-time factor"}
     text = (tmp_path / "results.md").read_text()

@@ -2,12 +2,13 @@
 that differs in any one of them equals a run on a diagram built for it."""
 
 import copy
+import dataclasses
 
 import numpy as np
 import pytest
 
-from satrise_drake.assembly import CONTEXT_FIELDS, load_scenario
-from satrise_drake.assembly.experiment import CONTEXT_SETTERS, RUN_FIELDS
+from satrise_drake.assembly import CONTEXT_FIELDS, Scenario, load_scenario
+from satrise_drake.assembly.sensors.position_freeze import PositionFreezeConfig
 from satrise_drake.runs.simulate import Runner, simulate
 
 CHANGES = {
@@ -23,8 +24,41 @@ CHANGES = {
 }
 
 
-def test_the_list_is_the_run_fields_and_the_setters():
-    assert set(CONTEXT_FIELDS) == set(RUN_FIELDS) | set(CONTEXT_SETTERS) == set(CHANGES)
+def test_exactly_the_context_fields_leave_the_diagram_as_it_is():
+    """Over every field of a scenario, changed in a way its type allows: a Runner's diagram
+    takes the change if and only if the field is one of CONTEXT_FIELDS (and this file's
+    CHANGES names them all)."""
+    assert set(CONTEXT_FIELDS) == set(CHANGES)
+    base = load_scenario()
+    runner = Runner(base, "pid-antiwindup")
+    accepted = set()
+    for field in dataclasses.fields(Scenario):
+        changed = copy.deepcopy(base)
+        if field.name in CHANGES:
+            CHANGES[field.name](changed)
+        else:
+            OTHER_CHANGES[field.name](changed)
+        if runner.accepts(changed):
+            accepted.add(field.name)
+    assert accepted == set(CONTEXT_FIELDS)
+
+
+# A change of every other field (each needs a new diagram).
+OTHER_CHANGES = {
+    "model": lambda s: setattr(s, "model", "docs/results/own-arm/published_arm.urdf"),
+    "controller_model": lambda s: setattr(s, "controller_model",
+                                          "docs/results/own-arm/published_arm.urdf"),
+    "trajectory": lambda s: setattr(s.trajectory, "amplitude_deg", [50.0, 50.0]),
+    "torque_limits_nm": lambda s: setattr(s, "torque_limits_nm", [50.0, 12.0]),
+    "controllers": lambda s: setattr(s.controllers["pid-antiwindup"], "kp", [100.0, 10.0]),
+    "control_period_s": lambda s: setattr(s, "control_period_s", 1e-3),
+    "sensors": lambda s: s.sensors.update(
+        position_freeze=PositionFreezeConfig(start_s=0.1, duration_s=0.05)),
+    "disturbance": lambda s: (setattr(s.disturbance, "step_amplitude_nm", [1.0, 0.1])),
+    "controller_inertia_scale": lambda s: setattr(s, "controller_inertia_scale", 1.1),
+    "actuator_limit_scale": lambda s: setattr(s, "actuator_limit_scale", 0.9),
+    "simulation": lambda s: setattr(s.simulation, "log_period_s", 2e-3),
+}
 
 
 @pytest.mark.parametrize("field", CONTEXT_FIELDS)

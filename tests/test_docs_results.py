@@ -175,3 +175,35 @@ def test_the_shipped_baseline_gains_are_the_stored_searches(controller):
             assert float(f"{value:.6g}") == getattr(shipped, name)[int(index[:-1])], key
             compared += 1
     assert compared >= 6
+
+
+def test_a_table_that_does_not_build_is_a_problem_of_its_page():
+    """The check builds every results-table: one naming a missing file, a file of another
+    kind, or an unknown kind fails its page (a page whose tables the check skipped would pass
+    anything)."""
+    good = "```{results-table} comparison compare/comparison.json\n```\n"
+    assert results.check_page(good) == []
+    for text, problem in (
+            ("```{results-table} comparison compare/none.json\n```\n", "comparison"),
+            ("```{results-table} comparison robustness/robustness.json\n```\n", "comparison"),
+            ("```{results-table} colours compare/comparison.json\n```\n", "unknown table kind")):
+        problems = results.check_page(text)
+        assert len(problems) == 1 and problem in problems[0], problems
+
+
+def test_a_table_holds_the_numbers_of_its_file():
+    """Section VI's table from compare/comparison.json: a row per controller, its errors and
+    torques those of the file, the lowest error of a joint in bold."""
+    data = results.load("compare/comparison.json")["controllers"]
+    table, source = results.build_table("comparison", ["compare/comparison.json"])
+    assert "compare/comparison.json" in source and "satrise-drake compare" in source
+    assert len(table.rows) == len(data)
+    for row, (name, summary) in zip(table.rows, data.items()):
+        assert row[0] == results._label(name)
+        for j, error in enumerate(summary["rms_error_deg"]):
+            assert f"{error:.4f}" in row[1 + j]
+        n = len(summary["rms_error_deg"])
+        for j, torque in enumerate(summary["rms_torque_nm"]):
+            assert row[1 + n + j].startswith(f"{torque:.2f}")
+    best = min(data, key=lambda name: data[name]["rms_error_deg"][0])
+    assert table.rows[list(data).index(best)][1].startswith("**")

@@ -57,14 +57,47 @@ def test_a_simulate_killed_while_it_replaces_a_folder_leaves_the_old_or_the_new(
     assert [name for name in os.listdir(tmp_path) if name.startswith(".out.")] == []
 
 
-def test_sigterm_ends_a_run_as_an_interrupt_and_leaves_the_old_folder(tmp_path):
+def handles(pid: int, signum: int) -> bool:
+    """Whether process ``pid`` has installed a handler for ``signum`` (its SigCgt mask)."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            caught = next(line for line in f if line.startswith("SigCgt:"))
+    except (OSError, StopIteration):
+        return False
+    return bool(int(caught.split()[1], 16) >> (signum - 1) & 1)
+
+
+def loaded(pid: int, library: str) -> bool:
+    """Whether process ``pid`` has mapped ``library`` (it imported it)."""
+    try:
+        with open(f"/proc/{pid}/maps") as f:
+            return library in f.read()
+    except OSError:
+        return False
+
+
+def wait_for(condition, timeout=120.0):
+    """Polls ``condition`` (a readiness signal of the process under test) until true."""
+    deadline = time.monotonic() + timeout
+    while not condition():
+        assert time.monotonic() < deadline, "the process never got ready"
+        time.sleep(0.01)
+
+
+@pytest.mark.parametrize("moment", ["starting", "simulating"])
+def test_sigterm_ends_a_run_as_an_interrupt_and_leaves_the_old_folder(tmp_path, moment):
+    """SIGTERM as soon as the command has its handler (still importing), or once it has
+    imported Drake (simulating): exit 130, one line, the old folder as it was."""
     out = tmp_path / "out"
     assert simulate(out, 0.1).wait(timeout=120) == 0
     process = simulate(out, 20.0)
-    time.sleep(3.0)  # simulating
+    wait_for(lambda: handles(process.pid, signal.SIGTERM) or process.poll() is not None)
+    if moment == "simulating":
+        wait_for(lambda: loaded(process.pid, "pydrake") or process.poll() is not None)
     process.send_signal(signal.SIGTERM)
     assert process.wait(timeout=60) == 130
-    assert "interrupted" in process.stderr.read().decode()
+    err = process.stderr.read().decode()
+    assert "interrupted" in err and err.count("\n") == 1 and "Traceback" not in err, err
     assert consistent(out) == pytest.approx(0.1)
     assert [name for name in os.listdir(tmp_path) if name.startswith(".out.")] == []
 
@@ -97,10 +130,10 @@ def test_a_sweep_whose_workers_are_killed_keeps_every_row(tmp_path):
     process = subprocess.Popen([*COMMAND, "sweep", "--config", str(config), "--out", str(out),
                                 "--workers", "2", "--quiet"], stdout=subprocess.DEVNULL,
                                stderr=subprocess.PIPE)
-    deadline = time.time() + 60
-    while len(_workers(process.pid)) < 2 and time.time() < deadline:
-        time.sleep(0.2)
-    time.sleep(4.0)  # the workers import and start their first runs
+    # Ready: both workers run tasks (a worker imports the package, and Drake, with its
+    # first task: the cluster has started).
+    wait_for(lambda: sum(loaded(w, "pydrake") for w in _workers(process.pid)) >= 2
+             or process.poll() is not None, timeout=300)
     kills = 0
     for _ in range(12):
         workers = _workers(process.pid)

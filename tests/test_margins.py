@@ -16,9 +16,9 @@ from pydrake.systems.primitives import DiscreteTimeDelay, MatrixGain
 
 from satrise_drake.assembly.experiment import build_experiment
 from satrise_drake.assembly.gain_space import joint_poles, loop_speed_bound
-from satrise_drake.assembly.linearization import linearize
+from satrise_drake.assembly.linearization import LinearModel, linear_scenario, linearize
 from satrise_drake.assembly.scenario import apply_overrides, load_scenario
-from satrise_drake.runs.margins import linear_scenario, margins_of, scenario_margins
+from satrise_drake.runs.margins import closed_loop_stable, margins_of, scenario_margins
 from satrise_drake.runs.simulate import make_simulator
 from satrise_drake.systems.gain_conditions import linearized_error_poles
 
@@ -302,3 +302,45 @@ def test_bad_margins_options_are_refused(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "points must be a whole number from 1 to 1000; got 5000" in err
     assert not out.exists()
+
+
+def _abcd(numerator, denominator, period=0.0):
+    control = require("control")
+    system = control.ss(control.tf(numerator, denominator, period))
+    return system.A, system.B, system.C, system.D
+
+
+def test_margins_of_loops_whose_margins_are_known_in_closed_form():
+    """``K / (s (s + 1) (s + 2))``: the phase is -180 deg at w = sqrt(2), where |L| = K / 6,
+    so the gain may rise 6 / K (up: 9.54 dB at K = 2), and not fall to instability (none
+    down). ``K (s + 1)^2 / s^3``: the phase is -180 deg at w = 1, where |L| = 2 K, so with K =
+    2 the loop is stable and goes unstable if the gain falls by 4 (down: -12.04 dB)."""
+    up = margins_of(_abcd([2.0], [1.0, 3.0, 2.0, 0.0]), 0.0)
+    assert up.gain_margin_up_db == pytest.approx(20 * math.log10(3.0), abs=1e-3)
+    assert up.gain_margin_down_db == -math.inf
+    w = np.roots([1.0, 0.0, 5.0, 0.0, 4.0, 0.0, -4.0])  # |2 / (jw (jw + 1)(jw + 2))| = 1
+    w = float(w[(np.abs(w.imag) < 1e-9) & (w.real > 0)].real[0])
+    assert up.crossover_rad_s == pytest.approx(w, rel=1e-4)
+    phase = -90.0 - math.degrees(math.atan(w) + math.atan(w / 2.0))
+    assert up.phase_margin_deg == pytest.approx(180.0 + phase, abs=1e-2)
+    down = margins_of(_abcd([2.0, 4.0, 2.0], [1.0, 0.0, 0.0, 0.0]), 0.0)
+    assert down.gain_margin_down_db == pytest.approx(-20 * math.log10(4.0), abs=1e-3)
+    assert down.gain_margin_up_db == math.inf
+
+
+def test_the_stability_verdict_of_a_linear_loop():
+    """Closed by ``w = y`` (here ``C = 0``: the poles are A's): Re s <= 0 (continuous) and
+    |z| <= 1 (sampled), to a rounding tolerance; integrators on the boundary are stable."""
+    def model(a, period=0.0):
+        a = np.asarray(a, dtype=float)
+        return LinearModel(A=a, B=np.zeros((len(a), 1)), C=np.zeros((1, len(a))),
+                           D=np.zeros((1, 1)), period=period, time=0.0, w0=np.zeros(1),
+                           y0=np.zeros(1))
+
+    assert closed_loop_stable(model([[0.0, 1.0], [-4.0, -1.0]]))      # damped oscillator
+    assert closed_loop_stable(model([[0.0, 1.0], [0.0, 0.0]]))        # double integrator
+    assert not closed_loop_stable(model([[0.0, 1.0], [1.0, 0.0]]))    # poles +-1
+    assert not closed_loop_stable(model([[0.01, 1.0], [-4.0, 0.01]]))  # a growing oscillation
+    assert closed_loop_stable(model([[0.5, 0.0], [0.0, 1.0]], 1e-3))  # |z| <= 1
+    assert not closed_loop_stable(model([[1.001]], 1e-3))
+    assert not closed_loop_stable(model([[-1.5]], 1e-3))

@@ -7,8 +7,13 @@ import pytest
 from pydrake.autodiffutils import ExtractValue
 from pydrake.systems.analysis import Simulator
 
-from satrise_drake.assembly import controller_spec, load_arm, load_scenario
-from satrise_drake.assembly.experiment import attach_payload, build_experiment, make_disturbance
+from satrise_drake.assembly import load_arm, load_scenario
+from satrise_drake.assembly.experiment import (
+    attach_payload,
+    build_experiment,
+    make_controller,
+    make_disturbance,
+)
 from satrise_drake.assembly.scenario import validate_scenario
 from satrise_drake.cli import main
 from satrise_drake.runs import simulate
@@ -93,9 +98,9 @@ def test_inertia_mismatch_scales_m_hat_and_the_adaptive_box():
     np.testing.assert_allclose(shaping.mass_matrix([0.0, 0.3]),
                                1.2 * InertiaShaping(plant).mass_matrix([0.0, 0.3]))
     scenario = load_scenario()
-    nominal = controller_spec("adaptive-bounded").make(scenario)
+    nominal = make_controller(scenario, "adaptive-bounded")
     scenario.controller_inertia_scale = 0.9
-    mismatched = controller_spec("adaptive-bounded").make(scenario)
+    mismatched = make_controller(scenario, "adaptive-bounded")
     context = mismatched.CreateDefaultContext()
     np.testing.assert_allclose(mismatched.estimates(context)[:3],
                                0.9 * nominal.estimates(nominal.CreateDefaultContext())[:3])

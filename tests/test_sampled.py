@@ -55,6 +55,52 @@ def test_sampled_rise_update_is_the_trapezoidal_rule_then_held():
     assert not sampled.HasDirectFeedthrough(0, 0)
 
 
+def test_sampled_rise_integrates_by_the_trapezoidal_rule_sample_after_sample():
+    """``x_{k+1} = x_k + T/2 (f_k + f_{k-1})`` with ``f_k`` the law's integrand at ``x_k``
+    (the continuous form's derivative, same inputs), over several samples: from the second
+    on, the trapezoid and forward Euler part."""
+    gains = SaturatedRiseGains()
+    x, xd = np.array([0.3, -0.2, 0.1, 0.4]), np.array([0.0, 0.1, 0.2, -0.1])
+    continuous = SaturatedRiseController(gains, sign_mode="plain")
+    integrand = fixed(continuous, x, xd)
+
+    def f(state):
+        integrand.SetContinuousState(state)
+        return continuous.EvalTimeDerivatives(integrand).CopyToVector()
+
+    sampled = SaturatedRiseController(gains, period=T)
+    simulator = Simulator(sampled, fixed(sampled, x, xd))
+    simulator.Initialize()
+    state, previous, euler = np.zeros(4), None, np.zeros(4)
+    for k in range(6):
+        simulator.AdvanceTo((k + 0.5) * T)  # the sample at k T has run
+        f_k = f(state)
+        previous = f_k if previous is None else previous
+        state, previous = state + 0.5 * T * (f_k + previous), f_k
+        euler = euler + T * f(euler)
+        np.testing.assert_allclose(sampled.law_state(simulator.get_context()), state,
+                                   rtol=1e-12, atol=1e-15)
+    assert np.max(np.abs(state - euler)) > 1e-6  # the two rules differ here
+
+
+def test_the_sampled_loop_updates_the_law_and_the_hold_once_every_period():
+    """In a sampled loop the law's output ``u`` and the held torque change at the samples
+    t_k = k T only, and at every one of them (logged four times a period: a logger at t_k
+    publishes before the sample's update, so a change shows at t_k + T/4). 12 ms, while u
+    rises towards its bound gamma1."""
+    scenario = load_scenario().with_run_window(0.012, 0.006)
+    scenario.initial_position_deg = [20.0, -10.0]
+    scenario.control_period_s = T
+    scenario.simulation.log_period_s = T / 4
+    run = simulate(scenario)
+    samples = round(scenario.duration_s / T)
+    for name in ("u", "tau"):
+        changed = run.t[1:][np.any(np.diff(run[name], axis=0) != 0.0, axis=1)]
+        np.testing.assert_allclose(changed / T - 0.25, np.round(changed / T - 0.25),
+                                   atol=1e-6, err_msg=name)
+        assert len(changed) >= samples - 1, (name, len(changed), samples)
+
+
 @pytest.mark.slow
 def test_sampled_pid_and_adaptive_hold_their_torque():
     pid = PidAntiWindupController(PidGains(kp=[100, 10], ki=[50, 5], kd=[10, 1]), [60, 15], period=T)
@@ -79,6 +125,9 @@ def test_quantizer_and_noise():
     quantizer = EncoderQuantizer(2, 614400)
     context = quantizer.CreateDefaultContext()
     d = 2 * np.pi / 614400
+    # Rounded, not floored or truncated: 10.6 -> 11, -3.4 -> -3, 10.4 -> 10, -3.6 -> -4.
+    quantizer.get_input_port().FixValue(context, [10.6 * d, -3.4 * d, 1.5, -2.5])
+    np.testing.assert_allclose(quantizer.get_output_port().Eval(context), [11 * d, -3 * d, 1.5, -2.5])
     quantizer.get_input_port().FixValue(context, [10.4 * d, -3.6 * d, 1.5, -2.5])
     np.testing.assert_allclose(quantizer.get_output_port().Eval(context), [10 * d, -4 * d, 1.5, -2.5])
     noise = PositionNoise(2, [1e-3, 2e-3], T, seed=7)

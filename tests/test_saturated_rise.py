@@ -149,3 +149,53 @@ def test_any_number_of_joints():
         assert c.EvalTimeDerivatives(context).size() == 2 * n
     with pytest.raises(ValueError, match="sign_mode"):
         SaturatedRiseController(GAINS, sign_mode="sometimes")
+
+
+def test_a_witness_is_e2_and_an_exact_zero_sits_on_the_held_signs_side():
+    """The witness Drake calls (``_CalcE2Witness``) is e2_i; an e2_i of exactly 0 is reported
+    as the smallest double on the side of the held sign, so a crossing is a strict change of
+    side whatever the step lands on."""
+    c = SaturatedRiseController(GAINS)
+    x = np.array([0.3, -0.2, 0.1, 0.4])
+    context = fixed_context(c, x, x, np.zeros(4))  # e1 = e1' = 0, Tanh(e_f) = 0: e2 = 0
+    for held in ([1.0, -1.0], [-1.0, 1.0]):
+        c.set_sign_mode_values(context, held)
+        values = np.array([c._CalcE2Witness(i, context) for i in range(2)])
+        np.testing.assert_array_equal(np.sign(values), held)
+        assert np.all(np.abs(values) < 1e-300)
+    context = fixed_context(c, x, x + [0.0, 0.0, 0.5, -0.7], np.zeros(4))  # e2 = e1'
+    c.set_sign_mode_values(context, [1.0, 1.0])
+    np.testing.assert_array_equal([c._CalcE2Witness(i, context) for i in range(2)], [0.5, -0.7])
+
+
+def test_after_the_switches_of_a_run_the_held_sign_is_the_sign_of_e2():
+    """In a closed loop with many switches, the witness events keep the mode equal to
+    sgn(e2): the law's derivative at the run's end is eq. (12) with the current sgn(e2)
+    (the plain form's), and every switch was counted."""
+    from satrise_drake.assembly import build_experiment, load_scenario
+    from satrise_drake.runs.simulate import make_simulator
+
+    scenario = load_scenario().with_run_window(0.5, 0.2)
+    scenario.initial_position_deg = [20.0, -10.0]
+    experiment = build_experiment(scenario, log=False)
+    simulator = make_simulator(experiment)
+    simulator.Initialize()
+    law = experiment.loop.controller
+    plain = SaturatedRiseController(GAINS, sign_mode="plain")
+    checked = 0
+    for t in np.linspace(0.05, 0.5, 10):
+        simulator.AdvanceTo(t)
+        context = law.GetMyContextFromRoot(simulator.get_context())
+        held = law.EvalTimeDerivatives(context).CopyToVector()
+        inputs = [port.Eval(context) for port in (law.get_estimated_state_input_port(),
+                                                  law.get_desired_state_input_port())]
+        e2 = law.get_signals_output_port().Eval(context)[2:4]
+        if np.min(np.abs(e2)) < 1e-9:
+            continue  # on a switch: either sign is right
+        now = fixed_context(plain, *inputs, context.get_continuous_state_vector().CopyToVector())
+        np.testing.assert_allclose(held, plain.EvalTimeDerivatives(now).CopyToVector(),
+                                   rtol=1e-12, atol=1e-12)
+        checked += 1
+    assert checked >= 8
+    counts = law.switch_counts(law.GetMyContextFromRoot(simulator.get_context()))
+    assert counts[0] >= 20, counts

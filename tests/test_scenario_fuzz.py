@@ -58,27 +58,26 @@ MEANT = {
     ("friction", "coulomb_nm"): pair(0.0, 10.0),
     ("friction", "viscous_nm_s_per_rad"): pair(0.0, 10.0),
     ("friction", "stribeck_nm"): pair(0.0, 2.0),
-    ("saturated_rise", "gains", "alpha1"): pair(0.5, 20.0),
-    ("saturated_rise", "gains", "alpha2"): pair(0.5, 20.0),
-    ("saturated_rise", "gains", "gamma1"): pair(1.0, 60.0),
-    ("saturated_rise", "gains", "beta"): pair(0.1, 10.0),
-    ("saturated_rise", "sign_mode"): st.sampled_from(["witness", "plain"]),
-    ("pid_antiwindup", "kp"): pair(0.0, 6000.0),
-    ("pid_antiwindup", "kd"): pair(0.0, 150.0),
+    ("controllers", "saturated-rise", "gains", "alpha1"): pair(0.5, 20.0),
+    ("controllers", "saturated-rise", "gains", "alpha2"): pair(0.5, 20.0),
+    ("controllers", "saturated-rise", "gains", "gamma1"): pair(1.0, 60.0),
+    ("controllers", "saturated-rise", "gains", "beta"): pair(0.1, 10.0),
+    ("controllers", "saturated-rise", "sign_mode"): st.sampled_from(["witness", "plain"]),
+    ("controllers", "pid-antiwindup", "kp"): pair(0.0, 6000.0),
+    ("controllers", "pid-antiwindup", "kd"): pair(0.0, 150.0),
     ("control_period_s",): st.sampled_from([0.0, 5e-4, 1e-3, 2e-3]),
-    ("sensors", "encoder_counts_per_rev"): st.sampled_from([0, 4096, 614400]),
-    ("sensors", "position_noise_std_rad"): st.floats(0.0, 1e-4),
-    ("sensors", "noise_seed"): st.integers(0, 2 ** 31),
-    ("sensors", "backward_difference_velocity"): st.booleans(),
-    ("sensors", "velocity_filter_cutoff_hz"): st.sampled_from([0.0, 50.0, 170.0]),
+    ("sensors", "encoder", "counts_per_rev"): st.sampled_from([4096, 614400]),
+    ("sensors", "position_noise", "std_rad"): st.floats(0.0, 1e-4),
+    ("sensors", "position_noise", "seed"): st.integers(0, 2 ** 31),
+    ("sensors", "velocity_estimate", "filter_cutoff_hz"): st.sampled_from([0.0, 50.0, 170.0]),
     ("disturbance", "sine_amplitude_nm"): pair(0.0, 10.0),
     ("disturbance", "sine_frequency_rad_s"): pair(0.0, 20.0),
     ("payload", "mass_kg"): st.floats(0.0, 2.0),
     ("payload", "distance_m"): st.floats(0.0, 0.35),
     ("actuator_limit_scale",): st.floats(0.2, 1.0),
     ("controller_inertia_scale",): st.floats(0.5, 2.0),
-    ("sensor_fault", "position_freeze_start_s"): st.floats(0.0, 0.05),
-    ("sensor_fault", "position_freeze_duration_s"): st.floats(0.0, 0.05),
+    ("sensors", "position_freeze", "start_s"): st.floats(0.0, 0.05),
+    ("sensors", "position_freeze", "duration_s"): st.floats(0.0, 0.05),
     ("simulation", "simulator", "integration_scheme"):
         st.sampled_from(["runge_kutta2", "runge_kutta3", "radau3", "implicit_euler"]),
     ("simulation", "simulator", "accuracy"): st.sampled_from([1e-5, 1e-4, 1e-3]),
@@ -156,7 +155,12 @@ def check_run(out, path):
 @hypothesis.given(documents())
 def test_a_document_runs_within_limits_or_is_refused(tmp_path_factory, capsys, case):
     text, controller, corrupted = case
-    folder = tmp_path_factory.mktemp("fuzz")
+    check_document(tmp_path_factory.mktemp("fuzz"), capsys, text, controller, corrupted)
+
+
+def check_document(folder, capsys, text, controller, corrupted) -> int:
+    """Runs one document through ``simulate``; checks it ran within limits or was refused in
+    one line leaving nothing; returns the exit code."""
     path = folder / "scenario.yaml"
     path.write_text(text)
     out = folder / "out"
@@ -179,11 +183,22 @@ def test_a_document_runs_within_limits_or_is_refused(tmp_path_factory, capsys, c
         STATS["ran"] += 1
         assert not (corrupted and "_comment" in text), "a hidden key was accepted"
         check_run(out, path)
+    return code
 
 
-def test_zz_fuzz_statistics():
-    """Reports how many documents ran and how many were refused (pytest -s shows it)."""
-    if STATS["examples"]:
-        print(f"\nscenario documents: {STATS['examples']} ({STATS['ran']} ran, "
-              f"{STATS['refused']} refused)")
-        assert STATS["ran"] > 0 and STATS["refused"] > 0
+def test_the_check_tells_a_run_from_a_refusal(tmp_path_factory, capsys):
+    """The harness on two fixed documents: the paper's (briefly) runs, the same with a
+    negative gain is refused; and, after the drawn documents (run first), both outcomes were
+    seen among them."""
+    drawn = dict(STATS)
+    text = yaml.safe_dump(base_document(), sort_keys=False)
+    assert check_document(tmp_path_factory.mktemp("fuzz"), capsys, text, "saturated-rise",
+                          False) == 0
+    bad = base_document()
+    bad["controllers"]["saturated-rise"]["gains"]["beta"] = [3.8, -1.0]
+    assert check_document(tmp_path_factory.mktemp("fuzz"), capsys,
+                          yaml.safe_dump(bad, sort_keys=False), "saturated-rise", True) == 2
+    if drawn["examples"]:
+        print(f"\nscenario documents: {drawn['examples']} ({drawn['ran']} ran, "
+              f"{drawn['refused']} refused)")
+        assert drawn["ran"] > 0 and drawn["refused"] > 0

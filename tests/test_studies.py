@@ -120,11 +120,12 @@ def test_runner_reuse_gives_the_fresh_result():
 def test_sweep_is_the_same_on_one_and_two_workers(client, sweep_file):
     from satrise_drake.studies.cluster import dask_client
 
-    config = load_sweep_config(str(sweep_file))
+    config, base = load_sweep_config(str(sweep_file))
     counted = []
-    two = run_sweep(config, client, progress=lambda done, total: counted.append((done, total)))
+    two = run_sweep(config, base, client,
+                    progress=lambda done, total: counted.append((done, total)))
     with dask_client(workers=1) as single:
-        one = run_sweep(config, single)
+        one = run_sweep(config, base, single)
     assert len(two) == 8 and counted[-1] == (8, 8)
     assert _table(one) == _table(two)
     # The invalid case (negative payload) is recorded as failed; the others ran.
@@ -219,9 +220,10 @@ def test_tune_writes_a_gains_file_that_simulate_and_compare_accept(tmp_path, cap
                             "--steady-from", "0.3"])
     assert code == 0, err
     gains = load_gains_file(str(out / "gains.yaml"))
-    assert set(gains) == {"pid_antiwindup"} and len(gains["pid_antiwindup"]["kp"]) == 2
+    blocks = gains["controllers"]
+    assert set(blocks) == {"pid-antiwindup"} and len(blocks["pid-antiwindup"]["kp"]) == 2
     tuned = apply_overrides(load_scenario(), gains)
-    assert tuned.controllers["pid-antiwindup"].kp == pytest.approx(gains["pid_antiwindup"]["kp"])
+    assert tuned.controllers["pid-antiwindup"].kp == pytest.approx(blocks["pid-antiwindup"]["kp"])
     assert (out / "history.parquet").exists() and "3 trials" in (out / "tune.md").read_text()
     code, err = _cli(capsys, ["simulate", "--controller", "pid-antiwindup", "--gains",
                                   str(out / "gains.yaml"), "--duration", "0.2", "--steady-from", "0.1", "--out",
@@ -233,7 +235,7 @@ def test_tune_writes_a_gains_file_that_simulate_and_compare_accept(tmp_path, cap
     bad = tmp_path / "bad.yaml"
     bad.write_text("pid: {kp: [1, 2]}\n")
     code, err = _cli(capsys, ["simulate", "--gains", str(bad), "--out", str(tmp_path / "y")])
-    assert code == 2 and "unknown field 'pid'" in err
+    assert code == 2 and "unknown controller 'pid'" in err
 
 
 def test_tune_refuses_runs_that_end_before_their_steady_state(tmp_path, capsys):

@@ -21,13 +21,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from pydrake.systems.framework import Context, LeafSystem, System
 
-if TYPE_CHECKING:
-    from satrise_drake.assembly.scenario import Scenario
+# The registries sit beneath the scenarios (a scenario's blocks are looked up here), so a
+# spec's callables take a scenario (``assembly.scenario.Scenario``) typed as this.
+Scenario = Any
 
 # The controller a command runs when none is named.
 DEFAULT_CONTROLLER = "saturated-rise"

@@ -14,6 +14,7 @@ import sys
 import threading
 
 from satrise_drake.cli.prog import PROG
+
 # The command modules, in the order of the help text.
 COMMANDS = ("simulate", "compare", "robustness", "margins", "sweep", "tune", "region", "urdf",
             "screenshot", "scenarios")
@@ -23,6 +24,23 @@ def _terminate(signum, frame):
     raise KeyboardInterrupt  # SIGTERM ends a command as SIGINT does: nothing half-written
 
 
+def _import_commands():
+    """The command modules (Drake and the package), with SIGINT and SIGTERM held back while
+    the extension modules load (an interrupt inside one leaves Python's import machinery
+    with an ImportError, not a KeyboardInterrupt) and delivered as soon as they are in."""
+    held = {signal.SIGINT, signal.SIGTERM}
+    main_thread = threading.current_thread() is threading.main_thread()
+    if main_thread:
+        signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        common = importlib.import_module("satrise_drake.cli.common")
+        modules = [importlib.import_module(f"satrise_drake.cli.{name}") for name in COMMANDS]
+    finally:
+        if main_thread:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, held)  # a held signal arrives here
+    return common, modules
+
+
 def main(argv: list[str] | None = None) -> int:
     """Runs one command; its exit code: 0, 1 (a run or a study failed), 2 (refused: one
     line naming the problem), 130 (interrupted)."""
@@ -30,8 +48,7 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(signal.SIGTERM, _terminate)
     try:
         # After the handlers, by design: the commands import Drake (see the docstring).
-        common = importlib.import_module("satrise_drake.cli.common")
-        modules = [importlib.import_module(f"satrise_drake.cli.{name}") for name in COMMANDS]
+        common, modules = _import_commands()
         common.reset_limits()
         parser = common.make_parser(modules)
         args = parser.parse_args(argv)

@@ -14,8 +14,8 @@ from satrise_drake.cli.common import (
     quiet,
     run_window,
     scenario_changes,
-    scenario_option,
     scenario_of,
+    scenario_option,
 )
 from satrise_drake.outputs.animation import export_run_html
 from satrise_drake.outputs.files import check_output_file, check_output_path, output_lock

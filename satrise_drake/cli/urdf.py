@@ -23,13 +23,13 @@ def add_parser(commands):
         command.add_argument(f"--{name}", type=float, metavar="X",
                              help=f"with --p: {what} (default {FROM_P_DEFAULTS[name]:g}, the "
                                   "shipped arm's)")
-    for option, what in (("--masses", "the links' masses [kg] (with --lengths, --com, "
-                                      "--inertias)"),
+    for option, what in (("--masses", ("the links' masses [kg] (with --lengths, --com, "
+                                       "--inertias)")),
                          ("--lengths", "the links' lengths [m]"),
-                         ("--com", "each link's centre of mass from its joint, along the "
-                                   "link [m]"),
-                         ("--inertias", "each link's inertia about its centre of mass and "
-                                        "the joint axis [kg m^2]")):
+                         ("--com", ("each link's centre of mass from its joint, along the "
+                                    "link [m]")),
+                         ("--inertias", ("each link's inertia about its centre of mass and "
+                                         "the joint axis [kg m^2]"))):
         command.add_argument(option, nargs=2, type=float, metavar=("X1", "X2"),
                              help=what)
     for link in (1, 2):

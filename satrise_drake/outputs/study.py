@@ -93,11 +93,12 @@ def sweep_markdown(rows: list[dict], config, limits, table: Path, wall_s: float,
         "Varied: " + ("; ".join(_describe(p) for p in config.parameters) or "nothing") + ".",
         "",
         ("Steady-state RMS error summed over joints [deg] over the runs that finished (`ok`), "
-         "and the largest torque of any run against the limits:"),
+         "its median per joint, and the largest torque of any run against the limits:"),
         "",
         ("| controller | ok | non-finite | failed | median | 90th percentile | worst | "
-         "worst torque per joint [N m] | limits [N m] | all within limits |"),
-        "|---|---|---|---|---|---|---|---|---|---|",
+         "median per joint [deg] | worst torque per joint [N m] | limits [N m] | "
+         "all within limits |"),
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name in controllers:
         mine = [r for r in rows if r["controller"] == name]
@@ -108,10 +109,14 @@ def sweep_markdown(rows: list[dict], config, limits, table: Path, wall_s: float,
         worst = [np.nanmax([r[k] for r in mine]) if ok else math.nan for k in torque_keys]
         stats = ([f"{np.median(errors):.4f}", f"{np.percentile(errors, 90):.4f}",
                   f"{errors.max():.4f}"] if errors.size else ["-"] * 3)
+        joints = [np.array([r[f"rms_error_deg[{j}]"] for r in ok], dtype=float)
+                  for j in range(len(torque_keys))]
+        per_joint = ", ".join(f"{np.median(e[np.isfinite(e)]):.4f}" if np.isfinite(e).any()
+                              else "-" for e in joints)
         lines.append(
             f"| {controller_label(name)} | {len(ok)} | {sum(r['status'] == 'non-finite' for r in mine)} | "
             f"{sum(r['status'] == 'failed' for r in mine)} | " + " | ".join(stats) + " | "
-            + ", ".join(f"{w:.1f}" for w in worst) + " | "
+            + per_joint + " | " + ", ".join(f"{w:.1f}" for w in worst) + " | "
             + ", ".join(f"{v:g}" for v in limits) + " | "
             + f"{all(r['within_limits'] for r in ok)} |")
     failed = [r for r in rows if r["status"] != "ok"]
@@ -150,12 +155,12 @@ def sweep_figures(rows: list[dict], limits, folder: Path) -> tuple[str, ...]:
 
     controllers = list(dict.fromkeys(row["controller"] for row in rows))
     drawn = []
-    data = []
-    for name in controllers:
-        e = np.array([r["rms_error_sum_deg"] for r in rows
-                      if r["controller"] == name and r["status"] == "ok"], dtype=float)
-        data.append(e[np.isfinite(e) & (e > 0)])
-    if any(d.size for d in data):
+    panels = [("summed over joints", "rms_error_sum_deg")] + [
+        (f"joint {j + 1}", f"rms_error_deg[{j}]") for j in range(len(limits))]
+    data = {title: [_positive([r.get(key, np.nan) for r in rows
+                               if r["controller"] == name and r["status"] == "ok"])
+                    for name in controllers] for title, key in panels}
+    if any(d.size for d in data[panels[0][0]]):
         _error_distribution(controllers, data, folder / "error_distribution.png", plt)
         drawn.append("error_distribution.png")
     torques = np.array([[r.get(f"max_abs_torque_nm[{j}]", np.nan) for j in range(len(limits))]
@@ -166,16 +171,26 @@ def sweep_figures(rows: list[dict], limits, folder: Path) -> tuple[str, ...]:
     return tuple(drawn)
 
 
-def _error_distribution(controllers, data, path: Path, plt) -> None:
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ax.boxplot([d if d.size else [np.nan] for d in data], showfliers=True)
-    ax.set_xticks(range(1, len(controllers) + 1), [controller_label(c) for c in controllers])
-    for i, d in enumerate(data, start=1):
-        ax.plot(np.full(d.size, i) + np.linspace(-0.15, 0.15, d.size), d, ".", alpha=0.5, ms=4)
-    ax.set_yscale("log")
-    ax.set_ylabel("steady-state RMS error, summed [deg]")
-    ax.set_title("Distribution over the sweep")
-    ax.grid(True, alpha=0.3)
+def _positive(values) -> np.ndarray:
+    e = np.array(values, dtype=float)
+    return e[np.isfinite(e) & (e > 0)]
+
+
+def _error_distribution(controllers, data: dict, path: Path, plt) -> None:
+    """One panel per figure of merit (the sum, then each joint), a box per controller."""
+    fig, axes = plt.subplots(1, len(data), figsize=(4.2 * len(data), 4), squeeze=False)
+    for ax, (title, values) in zip(axes[0], data.items()):
+        ax.boxplot([d if d.size else [np.nan] for d in values], showfliers=True)
+        ax.set_xticks(range(1, len(controllers) + 1), [controller_label(c) for c in controllers],
+                      rotation=20, ha="right", fontsize=8)
+        for i, d in enumerate(values, start=1):
+            ax.plot(np.full(d.size, i) + np.linspace(-0.15, 0.15, d.size), d, ".", alpha=0.5,
+                    ms=4)
+        ax.set_yscale("log")
+        ax.set_title(title, fontsize=9)
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].set_ylabel("steady-state RMS error [deg]")
+    fig.suptitle("Distribution over the sweep", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

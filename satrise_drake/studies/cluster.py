@@ -65,11 +65,14 @@ class Task:
 
 
 def _specs_of(scenario: Scenario, controller: str) -> tuple[ControllerSpec | SensorSpec, ...]:
+    """The specs a worker needs for ``scenario``: its sensors', and its controllers' (the
+    task's and those whose blocks it holds)."""
     specs = [sensor_spec(name) for name in scenario.sensors]
-    try:
-        specs.append(controller_spec(controller))
-    except ValueError:
-        pass  # an unknown controller: the run fails with that message
+    for name in dict.fromkeys([*scenario.controllers, controller]):
+        try:
+            specs.append(controller_spec(name))
+        except ValueError:
+            pass  # an unknown controller: the run fails with that message
     return tuple(specs)
 
 

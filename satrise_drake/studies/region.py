@@ -15,7 +15,6 @@ from satrise_drake.assembly.scenario import Scenario, validate_scenario
 from satrise_drake.studies.cluster import StudyInterrupted, Task, run_tasks
 from satrise_drake.systems.trajectory import DesiredTrajectory
 
-
 # The map is a plane: one axis per joint.
 REGION_JOINTS = 2
 

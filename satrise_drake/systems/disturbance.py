@@ -77,16 +77,17 @@ class _DisturbanceTorque:
         self.DeclareVectorOutputPort("generalized_force", n, self._CalcForce,
                                      prerequisites_of_calc={self.time_ticket()})
 
-    def torque(self, t: float) -> np.ndarray:
+    def _values(self, t, sin) -> list:
+        """``d_i(t)`` per joint, with the ``sin`` of the time's scalar type."""
         on = 1.0 if self._t0 <= t < self._t1 else 0.0
-        return self._a * np.sin(self._w * t + self._phi) + self._b * on
+        return [a * sin(w * t + phi) + b * on for a, w, phi, b in self._per_joint]
+
+    def torque(self, t: float) -> np.ndarray:
+        """``d(t)`` [N m], what ``generalized_force`` outputs at ``t``."""
+        return np.array(self._values(float(t), math.sin))
 
     def _CalcForce(self, context: Context, output: BasicVector) -> None:
-        t = context.get_time()
-        on = 1.0 if self._t0 <= t < self._t1 else 0.0
-        sin = self._math.sin
-        output.SetFromVector([a * sin(w * t + phi) + b * on
-                              for a, w, phi, b in self._per_joint])
+        output.SetFromVector(self._values(context.get_time(), self._math.sin))
 
 
 @TemplateSystem.define("DisturbanceTorque_", T_list=SCALARS)
