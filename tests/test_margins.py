@@ -280,9 +280,10 @@ def test_margins_of_a_users_three_link_arm(tmp_path):
         "friction: {stribeck_nm: [0, 0, 0], stribeck_fast_s_per_rad: [20, 20, 20], "
         "stribeck_slow_s_per_rad: [5, 5, 5], coulomb_nm: [0, 0, 0], "
         "coulomb_sharpness_s_per_rad: [5, 5, 5], viscous_nm_s_per_rad: [0.1, 0.1, 0.1]}\n"
-        "saturated_rise:\n  gains: {alpha1: [6, 6, 6], alpha2: [8, 8, 8], alpha3: [45, 45, 45], "
-        "gamma1: [30, 15, 8], gamma2: [20, 20, 20], beta: [1, 1, 1]}\n"
-        "pid_antiwindup: {kp: [300, 100, 30], ki: [300, 100, 30], kd: [30, 10, 3]}\n")
+        "controllers:\n"
+        "  saturated-rise:\n    gains: {alpha1: [6, 6, 6], alpha2: [8, 8, 8], "
+        "alpha3: [45, 45, 45], gamma1: [30, 15, 8], gamma2: [20, 20, 20], beta: [1, 1, 1]}\n"
+        "  pid-antiwindup: {kp: [300, 100, 30], ki: [300, 100, 30], kd: [30, 10, 3]}\n")
     out = tmp_path / "out"
     assert run_cli(["margins", "--scenario", str(scenario), "--points", "2", "--out", str(out),
                     "--quiet"]) == 0
