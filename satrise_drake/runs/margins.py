@@ -91,8 +91,9 @@ def margins_of(model_abcd, period: float, omega: np.ndarray | None = None) -> Ma
     5 rad/s on the sampled loop, while its ``frd`` method agrees with a bisection on the
     response to the digits reported.
 
-    Of several gain crossovers the one with the smallest phase margin is reported; of the
-    phase crossovers, the smallest gain margin above 0 dB (up) and the largest below (down).
+    Of several gain crossovers the one nearest to -1 is reported (the smallest |phase
+    margin|, the margin in (-180, 180]); of the phase crossovers, the smallest gain margin
+    above 0 dB (up) and the largest below (down).
     """
     control = require_control()
     omega = frequency_grid(period) if omega is None else omega
@@ -110,8 +111,10 @@ def margins_of(model_abcd, period: float, omega: np.ndarray | None = None) -> Ma
     gm, pm, wgc = (np.atleast_1d(np.asarray(v, dtype=float)) for v in (gm, pm, wgc))
     crossings = np.isfinite(pm) & np.isfinite(wgc)
     if crossings.any():
-        worst = int(np.argmin(np.where(crossings, pm, np.inf)))
-        crossover, phase_margin = float(wgc[worst]), _wrap(float(pm[worst]))
+        wrapped = np.array([_wrap(float(value)) for value in pm])
+        # The crossover nearest to -1: the smallest |phase margin| (in (-180, 180]).
+        worst = int(np.argmin(np.where(crossings, np.abs(wrapped), np.inf)))
+        crossover, phase_margin = float(wgc[worst]), float(wrapped[worst])
     else:
         crossover, phase_margin = math.nan, math.inf
     with np.errstate(divide="ignore"):

@@ -90,14 +90,15 @@ class FrictionParams:
 
     def for_joints(self, num_joints: int) -> "FrictionParams":
         """The same coefficients with every field given for ``num_joints`` joints."""
-        return FrictionParams(**{name: list(values) for name, values
-                                 in self.arrays(num_joints).items()})
+        return FrictionParams(**{name: [float(v) for v in values]
+                                 for name, values in self.arrays(num_joints).items()})
 
     def scaled(self, scale) -> "FrictionParams":
         """The same shape with the force levels g1, g4, g6 of joint i multiplied by scale[i]."""
         scale = np.broadcast_to(np.asarray(scale, dtype=float), (max(self.num_joints, 1),))
         a = self.arrays(scale.size)
-        return FrictionParams(**{name: list(a[name] * scale if name in _LEVELS else a[name])
+        return FrictionParams(**{name: [float(v) for v in (a[name] * scale if name in _LEVELS
+                                                           else a[name])]
                                  for name in FRICTION_FIELDS})
 
 
