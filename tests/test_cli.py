@@ -6,13 +6,15 @@ import pytest
 from helpers import SUMMARY_KEYS, run_cli
 
 from satrise_drake.cli import main
+from satrise_drake.outputs.files import MARKER
 
 
 def test_simulate_writes_every_file(tmp_path, capsys):
     out = tmp_path / "run"
     assert main(["simulate", "--duration", "0.6", "--steady-from", "0.3", "--out", str(out),
                  "--quiet"]) == 0
-    assert sorted(os.listdir(out)) == ["log.npz", "summary.json", "torque.png", "tracking_error.png"]
+    assert sorted(os.listdir(out)) == [MARKER, "log.npz", "summary.json", "torque.png",
+                                       "tracking_error.png"]
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary) == SUMMARY_KEYS
     assert summary["duration_s"] == pytest.approx(0.6)

@@ -35,7 +35,7 @@ def test_every_file_of_an_output_folder_and_its_folders_are_synced(tmp_path, syn
     names = {os.path.relpath(path, staged) for path in synced if path.startswith(staged)}
     assert {"summary.json", "log.npz", os.path.join("sub", "x.txt"), "sub", "."} <= names
     assert os.path.realpath(tmp_path) in synced  # the rename's folder, after the swap
-    assert sorted(os.listdir(out)) == ["log.npz", "sub", "summary.json"]
+    assert sorted(os.listdir(out)) == [files.MARKER, "log.npz", "sub", "summary.json"]
 
 
 def test_a_single_file_is_synced_before_it_replaces_the_old(tmp_path, synced):
@@ -43,5 +43,7 @@ def test_a_single_file_is_synced_before_it_replaces_the_old(tmp_path, synced):
     path.write_text("old")
     files.atomic_write_text(str(path), "new")
     assert path.read_text() == "new"
-    assert len(synced) >= 1 and all(os.path.dirname(p) == os.path.realpath(tmp_path)
-                                    for p in synced)
+    folder = os.path.realpath(tmp_path)
+    staged = [p for p in synced if p != folder]
+    assert staged and all(os.path.dirname(p) == folder for p in staged)  # the file, staged
+    assert synced[-1] == folder  # and its folder after the rename

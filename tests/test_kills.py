@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from helpers import require
 
+from satrise_drake.outputs.files import MARKER
 from satrise_drake.outputs.report import RUN_FILES
 
 pytestmark = pytest.mark.slow
@@ -28,7 +29,7 @@ def simulate(out, duration, **kwargs):
 
 def consistent(out) -> float:
     """The duration of the complete run the folder holds (its summary and its log agree)."""
-    assert sorted(os.listdir(out)) == sorted(RUN_FILES), os.listdir(out)
+    assert sorted(os.listdir(out)) == sorted((*RUN_FILES, MARKER)), os.listdir(out)
     summary = json.loads((out / "summary.json").read_text())
     t = np.load(out / "log.npz")["t"]
     assert t[-1] == pytest.approx(summary["duration_s"])

@@ -68,6 +68,14 @@ def test_builder_checks_sizes():
     plant, _ = AddMultibodyPlantSceneGraph(builder, 0.0)
     Parser(plant).AddModelsFromString(chain_urdf(3), "urdf")
     plant.Finalize()
+    three = TrajectoryParams(*([[0.0] * 3] * 4))
     with pytest.raises(ValueError, match="torque_limits must hold 3"):
         add_tracking_loop(builder, plant, SaturatedRiseController(SaturatedRiseGains()),
-                          trajectory=DesiredTrajectory(), torque_limits=[1.0, 1.0])
+                          trajectory=DesiredTrajectory(three), torque_limits=[1.0, 1.0])
+    with pytest.raises(ValueError, match="trajectory has 2 joints, the plant 3"):
+        add_tracking_loop(builder, plant, SaturatedRiseController(SaturatedRiseGains()),
+                          trajectory=DesiredTrajectory(), torque_limits=[1.0] * 3)
+    with pytest.raises(ValueError, match="'estimated_state' is sized for 2 joints, the plant "
+                                         "has 3"):
+        add_tracking_loop(builder, plant, SaturatedRiseController(SaturatedRiseGains()),
+                          trajectory=DesiredTrajectory(three), torque_limits=[1.0] * 3)

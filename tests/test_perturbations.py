@@ -123,7 +123,8 @@ def test_payload_adds_a_point_mass_to_link_2():
     np.testing.assert_allclose(after - before, m * np.array([[(l1 + d) ** 2, d * (l1 + d)],
                                                              [d * (l1 + d), d ** 2]]), atol=1e-12)
     scenario.payload.link = "link9"
-    with pytest.raises(ValueError, match="no body named 'link9'"):
+    with pytest.raises(ValueError, match=r"'payload.link' must be a link of the model that moves "
+                                         r"\(link1, link2\); got 'link9'"):
         build_experiment(scenario)
 
 

@@ -11,7 +11,10 @@ from importlib import resources
 import numpy as np
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import DiagramBuilder
+
+from satrise_drake.systems.per_joint import describe
 
 
 def models_dir() -> str:
@@ -33,7 +36,7 @@ def models_dir() -> str:
 def resolve_model_path(path: str) -> str:
     """An existing file: ``path`` as given, or relative to the shipped models folder."""
     if not isinstance(path, str) or not path:
-        raise ValueError(f"a model must be a file name; got {path!r}")
+        raise ValueError(f"a model must be a file name; got {describe(path)}")
     candidates = [path] if os.path.isabs(path) else [path, os.path.join(models_dir(), path)]
     for candidate in candidates:
         if os.path.isfile(candidate):
@@ -75,21 +78,39 @@ def load_arm(urdf_path: str, builder: DiagramBuilder | None = None) -> Multibody
     return plant
 
 
+@dataclass(frozen=True)
+class ModelFacts:
+    """What a scenario is checked against, read from its model once."""
+
+    num_joints: int
+    # The bodies that move (a payload goes on one of them).
+    moving_bodies: tuple[str, ...]
+
+
 @functools.lru_cache(maxsize=64)
-def _joint_count(path: str, modified_ns: int, size: int) -> int:
-    return load_arm(path).num_velocities()
+def _model_facts(path: str, modified_ns: int, size: int) -> ModelFacts:
+    plant = load_arm(path)
+    fixed = {body.index() for body in plant.GetBodiesWeldedTo(plant.world_body())}
+    bodies = (plant.get_body(BodyIndex(i)) for i in range(plant.num_bodies()))
+    moving = tuple(body.name() for body in bodies if body.index() not in fixed)
+    return ModelFacts(num_joints=plant.num_velocities(), moving_bodies=moving)
 
 
-def model_joint_count(model: str) -> int:
-    """The degrees of freedom of ``model`` (``load_arm``'s plant), remembered per file
-    version, so resolving many scenarios of one arm parses it once.
+def model_facts(model: str) -> ModelFacts:
+    """``ModelFacts`` of ``model`` (``load_arm``'s plant), remembered per file version, so
+    resolving many scenarios of one arm parses it once.
 
     Raises:
         ValueError: as ``load_arm``.
     """
     path = resolve_model_path(model)
     status = os.stat(path)
-    return _joint_count(path, status.st_mtime_ns, status.st_size)
+    return _model_facts(path, status.st_mtime_ns, status.st_size)
+
+
+def model_joint_count(model: str) -> int:
+    """The degrees of freedom of ``model`` (``model_facts``)."""
+    return model_facts(model).num_joints
 
 
 @dataclass(frozen=True)

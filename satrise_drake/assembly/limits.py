@@ -28,6 +28,17 @@ class Limits:
     min_step_s: float = 1e-6
     # Frames per second of a Meshcat export.
     fps: float = 1000.0
+    # Wall-clock time a paced run may take (duration / target_realtime_rate) [s]: a run is
+    # paced to at most this, like its simulated time (--max-duration).
+    paced_wall_s: float = 3600.0
+    # Log samples the steady state must hold at least (its figures come from them).
+    steady_samples: int = 10
+    # |initial position| [deg] and |initial velocity| [deg/s]: beyond, nothing is physical
+    # and the errors' squares overflow.
+    max_angle_deg: float = 1e6
+    max_rate_deg_s: float = 1e6
+    # Animation time a screenshot may play before its picture [s].
+    screenshot_s: float = 3600.0
 
 
 LIMITS = Limits()

@@ -244,7 +244,8 @@ def linear_scenario(scenario: Scenario, *, without_friction: bool = False,
     ``without_friction``, without the arm's friction; ``continuous``, as its continuous
     counterpart (no control period, none of the sensors that need one); ``nominal``, all of
     that and at rest on the desired trajectory's start, without disturbance, payload or
-    model mismatch (the loop the gains alone set, ``joint_poles``). Resolved.
+    model mismatch (the loop the gains alone set, ``joint_poles``). Resolved (checked once,
+    on the way in).
     """
     s = validate_scenario(scenario)
     continuous = continuous or nominal
@@ -261,4 +262,4 @@ def linear_scenario(scenario: Scenario, *, without_friction: bool = False,
         s.initial_velocity_deg_s = np.degrees(qdot0).tolist()
         s.disturbance, s.payload = DisturbanceConfig(), PayloadConfig()
         s.controller_inertia_scale, s.controller_model, s.actuator_limit_scale = 1.0, "", 1.0
-    return validate_scenario(s)
+    return s  # still resolved: what was left out leaves every field valid

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.framework import DiagramBuilder, LeafSystem, System
 from pydrake.systems.primitives import (
     Adder,
     LogVectorOutput,
@@ -119,10 +120,10 @@ def add_tracking_loop(
     Returns:
         A ``TrackingLoop`` with every system added.
     """
+    _check_arguments(plant, controller, trajectory, friction, sensors, disturbance,
+                     control_period_s, log_period_s)
     n = plant.num_velocities()
     limits = positive_limits("torque_limits", torque_limits, n)
-    if trajectory.num_joints != n:
-        raise ValueError(f"trajectory has {trajectory.num_joints} joints, the plant {n}")
     for port in ("estimated_state", "desired_state"):
         if not controller.HasInputPort(port):
             raise ValueError(f"controller {controller.get_name()!r} has no input port {port!r}")
@@ -168,8 +169,6 @@ def add_tracking_loop(
         hold = builder.AddSystem(ZeroOrderHold(control_period_s, n))
         builder.Connect(torque, hold.get_input_port())
         torque = hold.get_output_port()
-    elif control_period_s < 0:
-        raise ValueError(f"control_period_s must be >= 0; got {control_period_s}")
     actuator = (limits if actuator_limits is None
                 else positive_limits("actuator_limits", actuator_limits, n))
     saturation = builder.AddSystem(Saturation(-actuator, actuator))
@@ -216,6 +215,57 @@ def add_tracking_loop(
             logger.set_name(f"log_{name}")
             loop.loggers[name] = logger
     return loop
+
+
+def _check_arguments(plant, controller, trajectory, friction, sensors, disturbance,
+                     control_period_s, log_period_s) -> None:
+    """One line naming the first argument of ``add_tracking_loop`` that does not fit."""
+    if not isinstance(plant, MultibodyPlant):
+        raise ValueError(f"plant must be a finalized MultibodyPlant; got {type(plant).__name__}")
+    if not plant.is_finalized():
+        raise ValueError("plant must be finalized (plant.Finalize()) before the loop is added")
+    n = plant.num_velocities()
+    if not isinstance(controller, System):
+        raise ValueError("controller must be a Drake system with ports estimated_state, "
+                         f"desired_state and control; got {type(controller).__name__}")
+    if not isinstance(trajectory, System) or not trajectory.HasOutputPort("desired_state"):
+        raise ValueError("trajectory must be a Drake system with a desired_state output (a "
+                         f"DesiredTrajectory); got {type(trajectory).__name__}")
+    if trajectory.GetOutputPort("desired_state").size() != 2 * n:
+        raise ValueError(f"trajectory has {trajectory.GetOutputPort('desired_state').size() / 2:g} "
+                         f"joints, the plant {n}")
+    for name, system, port, size in (
+            ("friction", friction, "state", 2 * n),
+            ("disturbance", disturbance, "generalized_force", n)):
+        if system is None:
+            continue
+        has = (system.HasInputPort(port) if name == "friction" else system.HasOutputPort(port)) \
+            if isinstance(system, System) else False
+        if not has:
+            raise ValueError(f"{name} must be a Drake system with a {port!r} port; got "
+                             f"{type(system).__name__}")
+        actual = (system.GetInputPort(port) if name == "friction"
+                  else system.GetOutputPort(port)).size()
+        if actual != size:
+            raise ValueError(f"{name} is sized for {actual * n / size:g} joints, the plant "
+                             f"has {n}")
+    for index, sensor in enumerate(sensors):
+        if not (isinstance(sensor, System) and sensor.HasInputPort("state")
+                and sensor.HasOutputPort("state")):
+            raise ValueError(f"sensor {index} must be a Drake system with a 'state' input and "
+                             f"output; got {type(sensor).__name__}")
+        if sensor.GetInputPort("state").size() != 2 * n:
+            raise ValueError(f"sensor {index} is sized for "
+                             f"{sensor.GetInputPort('state').size() / 2:g} joints, the plant "
+                             f"has {n}")
+    if not (isinstance(control_period_s, (int, float)) and math.isfinite(control_period_s)
+            and control_period_s >= 0):
+        raise ValueError(f"control_period_s must be >= 0 (0: continuous); got "
+                         f"{control_period_s!r}")
+    if log_period_s is not None and not (isinstance(log_period_s, (int, float))
+                                         and math.isfinite(log_period_s) and log_period_s > 0):
+        raise ValueError(f"log_period_s must be positive (or None: no loggers); got "
+                         f"{log_period_s!r}")
 
 
 def _loop_input(builder, size: int):

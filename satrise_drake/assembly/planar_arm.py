@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from satrise_drake.assembly.arm import TwoLinkParameters, lumped_parameters
+from satrise_drake.systems.per_joint import describe
 
 # The convention of from_p: the shipped arm's link 1 length, masses and link 1 centre of mass
 # (models/two_link_arm.urdf), so from_p(1.05, 0.09, 0.01) is that arm. l2 only sizes the
@@ -42,17 +43,26 @@ PLATE_XX, PLATE_YY = 0.10, 0.95
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.-]*$")
 
 
-def _number(name: str, value, *, positive: bool = False, what: str = "") -> float:
+# The largest value of each kind a planar arm may have: beyond, nothing is an arm, and the
+# derived inertias (squares of lengths times masses) leave the range of a double's sums.
+PHYSICAL_MAXIMA = {"mass": 1e4, "length": 100.0, "inertia": 1e6}
+
+
+def _number(name: str, value, *, positive: bool = False, what: str = "",
+            kind: str = "inertia") -> float:
     """``value`` as a float, refused unless a finite real number (> 0 with ``positive``, else
-    >= 0)."""
+    >= 0) no larger than ``PHYSICAL_MAXIMA[kind]``."""
     if not isinstance(value, numbers.Real) or isinstance(value, bool):
-        raise ValueError(f"planar arm '{name}' must be a number; got {value!r}")
+        raise ValueError(f"planar arm '{name}' must be a number; got {describe(value)}")
     value = float(value)
     if not math.isfinite(value):
         raise ValueError(f"planar arm '{name}' must be finite; got {value}")
     if value < 0 or (positive and value == 0):
         bound = "positive" if positive else ">= 0"
         raise ValueError(f"planar arm '{name}' must be {bound}{what}; got {value:g}")
+    if value > PHYSICAL_MAXIMA[kind]:
+        raise ValueError(f"planar arm '{name}' must be at most {PHYSICAL_MAXIMA[kind]:g}{what}; "
+                         f"got {value:g}")
     return value
 
 
@@ -67,7 +77,7 @@ def _moments(name: str, value, izz: float) -> tuple[float, float] | None:
     if value is None:
         return None
     if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 2:
-        raise ValueError(f"planar arm '{name}' must be two numbers (Ixx, Iyy); got {value!r}")
+        raise ValueError(f"planar arm '{name}' must be two numbers (Ixx, Iyy); got {describe(value)}")
     ixx, iyy = (_number(f"{name}[{k}]", v, positive=True, what=" (a moment of inertia)")
                 for k, v in enumerate(value))
     link = name[1]
@@ -120,12 +130,13 @@ class PlanarTwoLinkArm:
     I2_xx_yy: tuple[float, float] | None = None
 
     def __post_init__(self):
-        kinds = {"m1": " (a mass in kg)", "m2": " (a mass in kg)", "l1": " (a length in m)",
-                 "l2": " (a length in m)", "lc1": "", "lc2": "",
-                 "I1": " (an inertia in kg m^2)", "I2": " (an inertia in kg m^2)"}
-        for name, what in kinds.items():
+        units = {"mass": " (a mass in kg)", "length": " (a length in m)",
+                 "inertia": " (an inertia in kg m^2)"}
+        kinds = {"m1": "mass", "m2": "mass", "l1": "length", "l2": "length", "lc1": "length",
+                 "lc2": "length", "I1": "inertia", "I2": "inertia"}
+        for name, kind in kinds.items():
             value = _number(name, getattr(self, name), positive=not name.startswith("lc"),
-                            what=what)
+                            what=units[kind], kind=kind)
             object.__setattr__(self, name, value)
         for name, izz in (("I1_xx_yy", self.I1), ("I2_xx_yy", self.I2)):
             object.__setattr__(self, name, _moments(name, getattr(self, name), izz))
@@ -153,10 +164,10 @@ class PlanarTwoLinkArm:
         p1 = _number("p1", p1, positive=True)
         p2 = _number("p2", p2, positive=True)
         p3 = _number("p3", p3, what=" (lc2 = p3/(m2 l1) is measured along link 2)")
-        l1 = _number("l1", l1, positive=True, what=" (a length in m)")
-        m1 = _number("m1", m1, positive=True, what=" (a mass in kg)")
-        m2 = _number("m2", m2, positive=True, what=" (a mass in kg)")
-        lc1 = _number("lc1", lc1)
+        l1 = _number("l1", l1, positive=True, what=" (a length in m)", kind="length")
+        m1 = _number("m1", m1, positive=True, what=" (a mass in kg)", kind="mass")
+        m2 = _number("m2", m2, positive=True, what=" (a mass in kg)", kind="mass")
+        lc1 = _number("lc1", lc1, what=" (a length in m)", kind="length")
         lc2 = _tidy(p3 / (m2 * l1))
         i2 = _tidy(p2 - m2 * lc2 ** 2)
         if not i2 > 0:
@@ -201,7 +212,7 @@ class PlanarTwoLinkArm:
         ``q = (q1, q2)`` [rad] (``M`` does not depend on ``q1``)."""
         q = np.asarray(q, dtype=float)
         if q.shape != (2,):
-            raise ValueError(f"planar arm mass matrix needs q = (q1, q2); got {q.tolist()!r}")
+            raise ValueError(f"planar arm mass matrix needs q = (q1, q2); got {describe(q.tolist())}")
         return self.parameters.mass_matrix(q[1])
 
     def max_mass_matrix_norm(self) -> float:
@@ -212,7 +223,7 @@ class PlanarTwoLinkArm:
         """``(Ixx, Iyy, Izz)`` of link 1 or 2 about its centre of mass [kg m^2]: the given
         ``Ii_xx_yy``, or the flat-link choice ``(PLATE_XX Izz, PLATE_YY Izz)``."""
         if link not in (1, 2):
-            raise ValueError(f"a planar two-link arm has links 1 and 2; got {link!r}")
+            raise ValueError(f"a planar two-link arm has links 1 and 2; got {describe(link)}")
         izz = self.I1 if link == 1 else self.I2
         given = self.I1_xx_yy if link == 1 else self.I2_xx_yy
         if given is None:  # to 6 digits: inside the triangle inequality by 5 % still
@@ -257,7 +268,7 @@ def planar_arm_urdf(arm: PlanarTwoLinkArm, *, name: str = "planar_two_link_arm")
         raise ValueError(f"planar_arm_urdf needs a PlanarTwoLinkArm; got {type(arm).__name__}")
     if not isinstance(name, str) or not _NAME.match(name):
         raise ValueError(f"the robot's name must be letters, digits, '_', '-' or '.'; "
-                         f"got {name!r}")
+                         f"got {describe(name)}")
     l1, l2 = arm.l1, arm.l2
 
     def inertial(link: int, mass: float, lc: float) -> str:

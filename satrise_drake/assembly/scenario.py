@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
-from satrise_drake.assembly.arm import model_joint_count, models_dir
+from satrise_drake.assembly.arm import model_facts, model_joint_count, models_dir
 from satrise_drake.assembly.limits import LIMITS, check_duration
 from satrise_drake.assembly.registry import (
     controller_names,
@@ -358,15 +358,16 @@ def validate_scenario(scenario: Scenario) -> "Scenario":
     if not isinstance(scenario, Scenario):
         raise ValueError(f"a scenario must be a Scenario; got {type(scenario).__name__}")
     s = copy.deepcopy(scenario)
-    n = _delegated("model", model_joint_count, s.model)
+    facts = _delegated("model", model_facts, s.model)
+    n = facts.num_joints
     _delegated("trajectory", s.trajectory.arrays, n)
     if not s.initial_position_deg:
         s.initial_position_deg = np.degrees(
             DesiredTrajectory(s.trajectory).state(0.0)[:n]).tolist()
     if not s.initial_velocity_deg_s:
         s.initial_velocity_deg_s = [0.0] * n
-    _finite_vector("initial_position_deg", s.initial_position_deg, n)
-    _finite_vector("initial_velocity_deg_s", s.initial_velocity_deg_s, n)
+    _finite_vector("initial_position_deg", s.initial_position_deg, n, LIMITS.max_angle_deg)
+    _finite_vector("initial_velocity_deg_s", s.initial_velocity_deg_s, n, LIMITS.max_rate_deg_s)
     positive_limits("scenario 'torque_limits_nm'", s.torque_limits_nm, n)
     s.friction = _delegated("friction", s.friction.for_joints, n)
     _scalar("duration_s", s.duration_s, positive=True)
@@ -381,6 +382,9 @@ def validate_scenario(scenario: Scenario) -> "Scenario":
         _scalar(name, getattr(s, name), positive=True)
     for name in ("mass_kg", "attach_time_s"):
         _scalar(f"payload.{name}", getattr(s.payload, name))
+    if s.payload.mass_kg > 0 and s.payload.link not in facts.moving_bodies:
+        raise ValueError(f"scenario 'payload.link' must be a link of the model that moves "
+                         f"({', '.join(facts.moving_bodies)}); got {describe(s.payload.link)}")
     if not (math.isfinite(s.payload.distance_m)
             and abs(s.payload.distance_m) <= MAX_PAYLOAD_DISTANCE_M):
         raise ValueError(f"scenario 'payload.distance_m' must be within "
@@ -404,7 +408,7 @@ def validate_scenario(scenario: Scenario) -> "Scenario":
                              "'control_period_s' > 0")
         _check_block(f"sensors.{name}", block, spec.config_type)
         _delegated(f"sensors.{name}", block.validate, n, period)
-    _check_simulation(s.simulation, s.duration_s)
+    _check_simulation(s.simulation, s.duration_s, s.steady_state_from_s)
     return s
 
 
@@ -413,9 +417,21 @@ def known_blocks() -> dict[str, list[str]]:
     return {"controllers": controller_names(), "sensors": sensor_names()}
 
 
-def _check_simulation(sim: SimulationConfig, duration_s: float) -> None:
+def _check_simulation(sim: SimulationConfig, duration_s: float,
+                      steady_state_from_s: float) -> None:
     """What Drake's Simulator would refuse only once it runs, and the bounds on effort."""
     drake = sim.simulator
+    rate = drake.target_realtime_rate
+    _scalar("simulation.simulator.target_realtime_rate", rate)
+    if rate > 0 and duration_s / rate > LIMITS.paced_wall_s:
+        raise ValueError(f"scenario 'simulation.simulator.target_realtime_rate' {rate:g} paces "
+                         f"the {duration_s:g} s run to {duration_s / rate:,.0f} s of wall time, "
+                         f"above the limit of {LIMITS.paced_wall_s:g} s (0: as fast as it goes)")
+    steady = max(duration_s - steady_state_from_s, 0.0)
+    if steady > 0 and steady / sim.log_period_s < LIMITS.steady_samples:
+        raise ValueError(f"scenario 'simulation.log_period_s' {sim.log_period_s:g} s leaves "
+                         f"{int(steady / sim.log_period_s)} log samples in the steady state "
+                         f"({steady:g} s); it needs at least {LIMITS.steady_samples}")
     for name in ("accuracy", "max_step_size"):
         _scalar(f"simulation.simulator.{name}", getattr(drake, name), positive=True)
     for name in ("switch_resolution_s", "log_period_s"):
@@ -465,9 +481,11 @@ def _scalar(name: str, value: float, *, positive: bool = False) -> None:
                          f"got {value}")
 
 
-def _finite_vector(name, value, n) -> np.ndarray:
+def _finite_vector(name, value, n, bound: float) -> np.ndarray:
     array = np.asarray(value, dtype=float)
     if array.shape != (n,) or not np.all(np.isfinite(array)):
         raise ValueError(f"scenario '{name}' must hold {n} finite numbers (one per joint of "
                          f"the model); got {describe(value)}")
+    if np.any(np.abs(array) > bound):
+        raise ValueError(f"scenario '{name}' must be within +-{bound:g}; got {describe(value)}")
     return array

@@ -3,7 +3,9 @@
 Each command is a module of this package: its parser beside the function it calls
 (``add_parser(commands)`` and ``run(args)``). ``main`` installs the signal handlers first and
 only then imports the commands (Drake and the package, about a second): a SIGTERM or Ctrl-C
-at any moment of the start-up ends the command as cleanly as later (exit 130, one line).
+at any moment of the start-up ends the command as cleanly as later (exit 130, one line). An
+interrupt that arrives while an output folder is put in place is held until it is, and is
+then a success (exit 0, one line: the folder is whole).
 """
 
 from __future__ import annotations
@@ -57,7 +59,12 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as error:
         print(f"{PROG}: error: {error}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as interrupt:
+        written = getattr(interrupt, "path", None)  # outputs.files.WrittenThenInterrupted
+        if written:
+            print(f"{PROG}: interrupted once {written} was written whole; stopped there",
+                  file=sys.stderr)
+            return 0
         print(f"{PROG}: interrupted", file=sys.stderr)
         return 130
 

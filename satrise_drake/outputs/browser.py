@@ -5,6 +5,7 @@ import shutil
 import subprocess
 import tempfile
 
+from satrise_drake.assembly.limits import LIMITS
 from satrise_drake.outputs.files import atomic_file, check_output_file
 
 CHROMIUM_CANDIDATES = ("chromium", "chromium-browser", "google-chrome", "chrome")
@@ -43,8 +44,9 @@ def screenshot_html(html_path: str, png_path: str, *, at_s: float = 1.0,
     """
     if not os.path.isfile(html_path):
         raise ValueError(f"no such HTML file: {html_path!r}")
-    if not at_s >= 0:
-        raise ValueError(f"at_s must be >= 0; got {at_s}")
+    if not 0 <= at_s <= LIMITS.screenshot_s:
+        raise ValueError(f"the screenshot's time must be within 0 to {LIMITS.screenshot_s:g} s "
+                         f"of animation; got {at_s:g}")
     out = check_output_file(png_path, "PNG file")
     chromium = find_chromium()
     if chromium is None:

@@ -1,75 +1,170 @@
-"""Writing outputs so that nothing is half-done: a folder is replaced whole or not at all.
+"""Writing outputs so that nothing is lost: a user's files are never touched, a folder is
+replaced whole and atomically, and every path is tried before any work.
 
-``atomic_output_dir`` yields a staging folder beside the output folder; when the caller's
-block ends without error, every file in it is synced to disk and the staging folder takes
-the output folder's place (the old one renamed aside, the new one renamed in, the old one
-removed), so a reader sees the old folder or the new one, never a mix. While a process
-writes a folder it holds a lock on it (``output_lock``): a second writer of the same folder
-is refused with one line. Staging folders left by a killed process are removed by the next
-write beside them. ``atomic_write_text`` does the same for a single file.
-
-A folder that exists is replaced only if it is empty or an output of this package (it
-holds one of the result files its commands write, ``RESULT_FILES``), so ``--out ~`` cannot
-delete a home folder.
+- **Whose folder.** Every output folder holds the package's marker, ``.satrise-drake``
+  (``MARKER``), naming the files the package wrote there. An existing folder is replaced only
+  when it is empty, or holds the marker and nothing the marker does not name; anything else
+  is refused with one line before the run, and left as it is, byte for byte.
+- **Atomic at every instant.** ``atomic_output_dir`` yields a staging folder beside the
+  target; when the block ends without error the files are synced and the staging folder and
+  the target trade places in one ``renameat2(RENAME_EXCHANGE)`` (Linux; the old folder is then
+  at the staging name and removed), so a reader sees the old folder or the new, whole, at
+  every instant. Where the call is missing (another system, a file system without it) the
+  old folder is renamed aside and the new one renamed in, the first rename undone if the
+  second fails; a process killed between the two leaves the old folder aside, and the next
+  write beside it puts it back. SIGINT and SIGTERM are held over the swap and the removal of
+  the old folder, so neither is left half done; an interrupt that arrives there is a success
+  (``WrittenThenInterrupted``: the folder is complete).
+- **Tried first.** ``check_output_path`` and ``check_output_file`` resolve symbolic links,
+  refuse what cannot be the target (a file where a folder goes, a folder that is not ours),
+  and create and remove a probe beside the target, named as long as the staging name will
+  be, so ``/proc``, ``/sys``, read-only places and names too long fail in the first second.
+- **One writer.** While a process writes a folder it holds a lock beside it
+  (``.NAME.satrise-drake.lock`` in the parent folder: every writer sees it whatever its
+  environment), opened without following symbolic links and refused unless owned by this
+  user; a second writer is refused with one line. The lock file goes with the lock.
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import ctypes.util
 import errno
 import fcntl
-import hashlib
 import json
 import os
 import re
 import shutil
+import signal
 import tempfile
+import threading
 from contextlib import contextmanager
 
 import numpy as np
 
-# The files that mark a folder as an output of this package (each command writes one).
-RESULT_FILES = ("summary.json", "comparison.json", "robustness.json", "sweep.md", "tune.md",
-                "gains.yaml", "region.md", "margins.json")
-_STAGING = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)\.(staging|old)\.[^.]+$")
+# The marker of an output folder: the files the package wrote there (JSON).
+MARKER = ".satrise-drake"
+# The staging and set-aside folders of a target NAME: .NAME.PID.staging.X, .NAME.PID.old.X.
+_STAGING = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)\.(?P<kind>staging|old)\.[^.]+$")
+_LOCK_SUFFIX = ".satrise-drake.lock"
 # Locks this process holds: folder -> open lock file (flock is per open file).
 _HELD: dict[str, int] = {}
+# The longest suffix mkdtemp adds to a prefix (its random part), for the probe's name.
+_RANDOM = "x" * 8
+
+
+class WrittenThenInterrupted(KeyboardInterrupt):
+    """An interrupt that arrived once the output was in place: the folder ``path`` is whole
+    (the command succeeded; it stopped after)."""
+
+    def __init__(self, path: str):
+        super().__init__(path)
+        self.path = path
+
+
+# ----- checks before any work -------------------------------------------------------------
+
+
+def shown(path: str, limit: int = 100) -> str:
+    """``path`` quoted for a message, its middle elided when long (a message is a line)."""
+    text = repr(path)
+    return text if len(text) <= limit else f"{text[:limit // 2]}...{text[-limit // 3:]}"
+
+
+def resolved(path: str, what: str) -> str:
+    """``path`` absolute with its symbolic links resolved (the real place written)."""
+    if not isinstance(path, str) or not path.strip():
+        raise ValueError(f"{what} must be a path; got {shown(path)}")
+    if "\0" in path:
+        raise ValueError(f"{what} must be a path; got a name with a NUL byte")
+    return os.path.realpath(os.path.abspath(path))
 
 
 def check_output_path(path: str, what: str = "output folder") -> str:
-    """``path`` made absolute, refused up front (before any work) when it is empty, when it
-    exists and is not a folder, or when its parent cannot be created or written.
+    """The real place of the output folder ``path``, refused up front (before any work): a
+    path that is not a folder, an existing folder that is not the package's (see the module
+    docstring), or a place where the staging folder cannot be created.
 
     Raises:
         ValueError: one line naming the path and the problem.
     """
-    if not isinstance(path, str) or not path.strip():
-        raise ValueError(f"{what} must be a path; got {path!r}")
-    absolute = os.path.abspath(path)
-    if os.path.exists(absolute) and not os.path.isdir(absolute):
-        raise ValueError(f"{what} {absolute!r} exists and is not a folder")
-    _check_parent(absolute, what)
-    if os.path.isdir(absolute) and not _replaceable(absolute):
-        raise ValueError(f"{what} {absolute!r} holds files that satrise-drake did not write; "
-                         "give a new or an empty folder")
-    return absolute
+    target = resolved(path, what)
+    if os.path.lexists(target) and not os.path.isdir(target):
+        raise ValueError(f"{what} {shown(target)} exists and is not a folder")
+    if os.path.isdir(target):
+        foreign = foreign_files(target)
+        if foreign:
+            raise ValueError(f"{what} {shown(target)} {foreign}; give a new or an empty folder")
+    _probe(target, what, ".staging.")
+    return target
 
 
-def check_output_file(path: str, what: str = "output file", *, inside: str | None = None) -> str:
-    """``path`` made absolute, refused up front when it is empty, a folder, or in a folder
-    that cannot be created or written (``inside``: a folder the command creates first)."""
-    if not isinstance(path, str) or not path.strip():
-        raise ValueError(f"{what} must be a path; got {path!r}")
-    absolute = os.path.abspath(path)
-    if os.path.isdir(absolute) or path.endswith(os.sep):
-        raise ValueError(f"{what} {absolute!r} is a folder; give a file name")
-    parent = os.path.dirname(absolute)
-    if inside is not None and os.path.abspath(inside) in (parent, *_parents(parent)):
-        return absolute  # in the output folder, which is checked (and made) on its own
-    _check_parent(os.path.join(parent, "x"), what)
-    return absolute
+def check_output_file(path: str, what: str = "output file", *,
+                      inside: str | None = None) -> str:
+    """The real place of the output file ``path``, refused up front when it is empty, a
+    folder, the output folder ``inside`` itself, or in a place where it cannot be created
+    (``inside``: an output folder the command writes first, whose own check covers a file
+    in it).
+
+    Raises:
+        ValueError: one line naming the path and the problem.
+    """
+    target = resolved(path, what)
+    if os.path.isdir(target) or path.endswith(os.sep):
+        raise ValueError(f"{what} {shown(target)} is a folder; give a file name")
+    if inside is not None and target == resolved(inside, "output folder"):
+        raise ValueError(f"{what} {shown(target)} is the output folder; give a file in it or "
+                         "beside it")
+    if inside is not None and resolved(inside, "output folder") in _ancestors(target):
+        return target
+    _probe(target, what, ".staging.")
+    return target
 
 
-def _parents(path: str):
+def foreign_files(folder: str) -> str:
+    """Why ``folder`` is not the package's to replace, as a clause (``"holds ..."``), or
+    ``""`` when it is: empty, or holding the marker and nothing the marker does not name."""
+    try:
+        names = set(os.listdir(folder))
+    except OSError as error:
+        raise ValueError(f"cannot read folder {shown(folder)}: {error.strerror}") from None
+    names = {name for name in names if not _STAGING.match(name)}
+    if not names:
+        return ""
+    written = marker_files(folder)
+    if written is None:
+        return (f"holds {len(names)} entries that satrise-drake did not write (it has no "
+                f"marker {MARKER})")
+    extra = sorted(names - written - {MARKER})
+    if not extra:
+        return ""
+    others = f" and {len(extra) - 1} other entries" if len(extra) > 1 else ""
+    return f"holds {extra[0]!r}{others}, which satrise-drake did not write"
+
+
+def marker_files(folder: str) -> set[str] | None:
+    """The names the marker of ``folder`` lists, or None without a readable marker (a file
+    of this user, not a link)."""
+    path = os.path.join(folder, MARKER)
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)
+    except OSError:
+        return None
+    try:
+        with os.fdopen(fd, encoding="utf-8") as f:
+            if os.fstat(f.fileno()).st_size > 1_000_000:
+                return None
+            data = json.load(f)
+        files = data.get("files") if isinstance(data, dict) else None
+        if not isinstance(files, list) or not all(isinstance(name, str) for name in files):
+            return None
+        return set(files)
+    except (OSError, ValueError, UnicodeDecodeError):
+        return None
+
+
+def _ancestors(path: str):
     while True:
         parent = os.path.dirname(path)
         if parent == path:
@@ -78,20 +173,176 @@ def _parents(path: str):
         path = parent
 
 
-def _check_parent(absolute: str, what: str) -> None:
-    """The nearest existing ancestor of ``absolute`` is a folder this process may write."""
-    ancestor = os.path.dirname(absolute)
-    while not os.path.exists(ancestor):
+def _nearest_existing(path: str) -> str:
+    ancestor = os.path.dirname(path)
+    while not os.path.lexists(ancestor):
         ancestor = os.path.dirname(ancestor)
+    return ancestor
+
+
+def _probe(target: str, what: str, kind: str) -> None:
+    """Creates and removes, beside ``target`` (or in its nearest existing ancestor, for a
+    target whose folders do not exist yet), a folder named as long as the staging folder
+    will be: what the write will need, tried now."""
+    parent, name = os.path.dirname(target), os.path.basename(target)
+    if not name:
+        raise ValueError(f"cannot write {what} {shown(target)}: not a name")
+    ancestor = parent if os.path.isdir(parent) else _nearest_existing(target)
     if not os.path.isdir(ancestor):
-        raise ValueError(f"cannot write {what} {absolute!r}: {ancestor!r} is not a folder")
-    if not os.access(ancestor, os.W_OK | os.X_OK):
-        raise ValueError(f"cannot write {what} {absolute!r}: {ancestor!r} is not writable")
+        raise ValueError(f"cannot write {what} {shown(target)}: {shown(ancestor)} is not a folder")
+    missing = os.path.relpath(parent, ancestor).split(os.sep) if ancestor != parent else []
+    for part in [*missing, name]:
+        if len(os.fsencode(part)) + len(f"..{os.getpid()}{kind}") + len(_RANDOM) > 255:
+            raise ValueError(f"cannot write {what} {shown(target)}: the name {part[:40]!r}... is "
+                             "too long for the file system (its staging name would be above "
+                             "255 bytes)")
+    stem = missing[0] if missing else name
+    try:
+        probe = tempfile.mkdtemp(prefix=f".{stem}.{os.getpid()}{kind}", dir=ancestor)
+        os.rmdir(probe)
+    except OSError as error:
+        raise ValueError(f"cannot write {what} {shown(target)}: {error.strerror} (in "
+                         f"{shown(ancestor)})") from None
 
 
-def _replaceable(folder: str) -> bool:
-    names = set(os.listdir(folder))
-    return not names or bool(names & set(RESULT_FILES))
+# ----- the lock ---------------------------------------------------------------------------
+
+
+def _lock_path(out_dir: str) -> str:
+    parent, name = os.path.split(out_dir)
+    return os.path.join(parent, f".{name}{_LOCK_SUFFIX}")
+
+
+@contextmanager
+def output_lock(out_dir: str):
+    """Holds an exclusive lock on ``out_dir`` for the block (a file beside it, see the
+    module docstring); a second writer, in any process of any environment, is refused.
+    Re-entrant within one process. Creates ``out_dir``'s parent folders if missing.
+
+    Raises:
+        ValueError: another process writes this folder now, or the lock cannot be taken.
+    """
+    out_dir = resolved(out_dir, "output folder")
+    if out_dir in _HELD:
+        yield
+        return
+    path = _lock_path(out_dir)
+    try:
+        os.makedirs(os.path.dirname(out_dir), exist_ok=True)
+    except OSError as error:
+        raise ValueError(f"cannot write output folder {shown(out_dir)}: {error.strerror}") from None
+    fd = _acquire(path, out_dir)
+    _HELD[out_dir] = fd
+    try:
+        yield
+    finally:
+        del _HELD[out_dir]
+        with contextlib.suppress(OSError):
+            os.unlink(path)  # while still held: a later writer makes a new one
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        os.close(fd)
+
+
+def _acquire(path: str, out_dir: str) -> int:
+    for _ in range(10):
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o600)
+        except OSError as error:
+            if error.errno == errno.ELOOP:
+                raise ValueError(f"cannot lock output folder {shown(out_dir)}: its lock {shown(path)} "
+                                 "is a symbolic link (not followed)") from None
+            raise ValueError(f"cannot lock output folder {shown(out_dir)}: {error.strerror}") from None
+        status = os.fstat(fd)
+        if status.st_uid != os.geteuid():
+            os.close(fd)
+            raise ValueError(f"cannot lock output folder {shown(out_dir)}: its lock {shown(path)} "
+                             "belongs to another user")
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as error:
+            os.close(fd)
+            if error.errno in (errno.EWOULDBLOCK, errno.EAGAIN):
+                raise ValueError(f"output folder {shown(out_dir)} is being written by another "
+                                 "process; wait for it or choose another folder") from None
+            raise ValueError(f"cannot lock output folder {shown(out_dir)}: {error.strerror}") from None
+        try:
+            current = os.stat(path, follow_symlinks=False)
+        except OSError:
+            current = None
+        if current is not None and (current.st_ino, current.st_dev) == (status.st_ino,
+                                                                        status.st_dev):
+            return fd
+        os.close(fd)  # the file was removed by the writer before: take the new one
+    raise ValueError(f"cannot lock output folder {shown(out_dir)}: its lock keeps changing")
+
+
+# ----- the swap ---------------------------------------------------------------------------
+
+
+def _renameat2():
+    """glibc's ``renameat2``, or None where it is missing."""
+    libc_name = ctypes.util.find_library("c")
+    if not libc_name:
+        return None
+    try:
+        function = ctypes.CDLL(libc_name, use_errno=True).renameat2
+    except (OSError, AttributeError):
+        return None
+    function.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p,
+                         ctypes.c_uint]
+    function.restype = ctypes.c_int
+    return function
+
+
+_RENAMEAT2 = _renameat2()
+_AT_FDCWD = -100
+_RENAME_EXCHANGE = 2
+
+
+def exchange(a: str, b: str) -> bool:
+    """Swaps the paths ``a`` and ``b`` in one step; False where the system cannot (then
+    nothing changed).
+
+    Raises:
+        OSError: the call failed for another reason.
+    """
+    if _RENAMEAT2 is None:
+        return False
+    if _RENAMEAT2(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE) == 0:
+        return True
+    code = ctypes.get_errno()
+    if code in (errno.ENOSYS, errno.EINVAL, errno.ENOTSUP):
+        return False
+    raise OSError(code, os.strerror(code), b)
+
+
+def _replace_aside(staging: str, out_dir: str) -> str:
+    """The scheme where ``exchange`` is missing: the old folder renamed aside, the new one
+    renamed in, the first rename undone if the second fails; returns the old folder's
+    place."""
+    parent, name = os.path.split(out_dir)
+    old = tempfile.mkdtemp(prefix=f".{name}.{os.getpid()}.old.", dir=parent)
+    os.rename(out_dir, old)  # (an empty folder of a unique name, which the rename replaces)
+    try:
+        os.rename(staging, out_dir)
+    except OSError:
+        os.rename(old, out_dir)  # the rollback: the old folder back in place
+        raise
+    return old
+
+
+@contextmanager
+def _signals_held():
+    """SIGINT and SIGTERM held back over the block (the main thread only); delivered after."""
+    held = {signal.SIGINT, signal.SIGTERM}
+    main = threading.current_thread() is threading.main_thread()
+    if main:
+        signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        if main:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, held)
 
 
 def _alive(pid: int) -> bool:
@@ -105,65 +356,28 @@ def _alive(pid: int) -> bool:
 
 
 def remove_stale_staging(parent: str, name: str) -> None:
-    """Removes the staging and set-aside folders of ``name`` in ``parent`` whose process is
-    gone (killed while writing)."""
+    """Tidies what a killed writer of ``name`` left in ``parent``: its staging folders are
+    removed; a folder it had set aside is put back where ``name`` is missing (the scheme
+    without ``exchange``, killed between its two renames), else removed."""
     try:
-        entries = os.listdir(parent)
+        entries = sorted(os.listdir(parent))
     except OSError:
         return
+    target = os.path.join(parent, name)
     for entry in entries:
         match = _STAGING.match(entry)
-        if match and match["name"] == name and not _alive(int(match["pid"])):
-            path = os.path.join(parent, entry)
-            if os.path.isdir(path):
-                shutil.rmtree(path, ignore_errors=True)
-            else:
-                try:
-                    os.remove(path)
-                except OSError:
-                    pass
-
-
-def _lock_path(out_dir: str) -> str:
-    """The lock file of an output folder: in this user's folder of locks under the system's
-    temporary folder, so that nothing is left beside the outputs."""
-    folder = os.path.join(tempfile.gettempdir(), f"satrise-drake-locks-{os.getuid()}")
-    os.makedirs(folder, mode=0o700, exist_ok=True)
-    digest = hashlib.sha256(os.path.realpath(out_dir).encode()).hexdigest()[:32]
-    return os.path.join(folder, f"{digest}.lock")
-
-
-@contextmanager
-def output_lock(out_dir: str):
-    """Holds an exclusive lock on ``out_dir`` for the block; a second writer, in any process
-    of this user, is refused. Re-entrant within one process.
-
-    Raises:
-        ValueError: another process writes this folder now.
-    """
-    out_dir = os.path.abspath(out_dir)
-    if out_dir in _HELD:
-        yield
-        return
-    try:
-        fd = os.open(_lock_path(out_dir), os.O_RDWR | os.O_CREAT, 0o600)
-    except OSError as error:
-        raise ValueError(f"cannot write output folder {out_dir!r}: {error.strerror}") from None
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError as error:
-        os.close(fd)
-        if error.errno in (errno.EWOULDBLOCK, errno.EAGAIN):
-            raise ValueError(f"output folder {out_dir!r} is being written by another "
-                             "process; wait for it or choose another folder") from None
-        raise ValueError(f"cannot lock output folder {out_dir!r}: {error.strerror}") from None
-    _HELD[out_dir] = fd
-    try:
-        yield
-    finally:
-        del _HELD[out_dir]
-        fcntl.flock(fd, fcntl.LOCK_UN)
-        os.close(fd)
+        if not match or match["name"] != name or _alive(int(match["pid"])):
+            continue
+        path = os.path.join(parent, entry)
+        if match["kind"] == "old" and not os.path.lexists(target):
+            with contextlib.suppress(OSError):
+                os.rename(path, target)
+                continue
+        if os.path.isdir(path) and not os.path.islink(path):
+            shutil.rmtree(path, ignore_errors=True)
+        else:
+            with contextlib.suppress(OSError):
+                os.remove(path)
 
 
 def _fsync_tree(folder: str) -> None:
@@ -188,40 +402,53 @@ def _fsync_dir(folder: str) -> None:
 @contextmanager
 def atomic_output_dir(out_dir: str, final_file: str = "summary.json"):
     """Yields a staging folder beside ``out_dir``; when the block ends without error the
-    staging folder, synced to disk, replaces ``out_dir`` whole (see the module docstring).
-    ``final_file`` must be among what the block wrote (it is what readers look for).
+    staging folder, marked and synced, replaces ``out_dir`` whole (see the module
+    docstring). ``final_file`` must be among what the block wrote (what readers look for).
 
     Raises:
         ValueError: ``out_dir`` is refused (``check_output_path``), locked by another
-            process, or cannot be written; nothing is then changed.
+            process, changed by someone else meanwhile, or cannot be written; nothing is then
+            changed.
+        WrittenThenInterrupted: an interrupt arrived while the folder was put in place; it
+            is in place, whole.
     """
     out_dir = check_output_path(out_dir)
     parent, name = os.path.dirname(out_dir), os.path.basename(out_dir)
     with output_lock(out_dir):
         remove_stale_staging(parent, name)
         try:
-            os.makedirs(parent, exist_ok=True)
             staging = tempfile.mkdtemp(prefix=f".{name}.{os.getpid()}.staging.", dir=parent)
         except OSError as error:
-            raise ValueError(f"cannot write output folder {out_dir!r}: {error.strerror}") from None
+            raise ValueError(f"cannot write output folder {shown(out_dir)}: {error.strerror}") from None
         try:
             yield staging
-            if final_file not in RESULT_FILES or not os.path.exists(
-                    os.path.join(staging, final_file)):
+            written = [entry for entry in os.listdir(staging) if entry != MARKER]
+            if final_file not in written:
                 raise RuntimeError(f"the output's result file {final_file} was not written")
+            _write_marker(os.path.join(staging, MARKER), written)
             os.chmod(staging, 0o777 & ~_umask())
             _fsync_tree(staging)
-            old = None
-            if os.path.isdir(out_dir):
-                # An empty folder of a unique name, which the rename replaces.
-                old = tempfile.mkdtemp(prefix=f".{name}.{os.getpid()}.old.", dir=parent)
-                os.rename(out_dir, old)
-            os.rename(staging, out_dir)
-            _fsync_dir(parent)
-            if old:
-                shutil.rmtree(old, ignore_errors=True)
+            changed = os.path.isdir(out_dir) and foreign_files(out_dir)
+            if changed:
+                raise ValueError(f"output folder {shown(out_dir)} {changed} (it changed while the "
+                                 "command ran); left as it is")
+            placed = False
+            try:
+                with _signals_held():
+                    if not os.path.lexists(out_dir):
+                        os.rename(staging, out_dir)
+                    elif not exchange(staging, out_dir):
+                        old = _replace_aside(staging, out_dir)
+                        shutil.rmtree(old, ignore_errors=True)
+                    placed = True  # (after an exchange the old folder is at the staging name)
+                    _fsync_dir(parent)
+                    shutil.rmtree(staging, ignore_errors=True)
+            except KeyboardInterrupt:
+                if not placed:
+                    raise
+                raise WrittenThenInterrupted(out_dir) from None  # held until in place
         except OSError as error:
-            raise ValueError(f"cannot write output folder {out_dir!r}: {error.strerror}") from None
+            raise ValueError(f"cannot write output folder {shown(out_dir)}: {error.strerror}") from None
         finally:
             shutil.rmtree(staging, ignore_errors=True)
 
@@ -235,15 +462,16 @@ def _umask() -> int:
 @contextmanager
 def atomic_file(path: str, *, shared: bool = True):
     """Yields a temporary path beside ``path``; when the block ends without error the file
-    written there is synced and renamed over ``path``, so a reader sees the old file or the
-    new, never part of one. ``shared``: the permissions a new file gets from the umask
-    (else 0600). On error nothing is left behind.
+    written there is synced and renamed over ``path`` (its folder synced after), so a reader
+    sees the old file or the new, never part of one. ``shared``: the permissions a new file
+    gets from the umask (else 0600). On error nothing is left behind. A file written into an
+    output folder of the package is added to its marker.
 
     Raises:
         ValueError: ``path`` cannot be written.
     """
-    folder = os.path.dirname(os.path.abspath(path))
-    name = os.path.basename(path)
+    path = resolved(path, "output file")
+    folder, name = os.path.split(path)
     try:
         os.makedirs(folder, exist_ok=True)
         if os.path.isdir(path):
@@ -252,7 +480,7 @@ def atomic_file(path: str, *, shared: bool = True):
         fd, tmp = tempfile.mkstemp(prefix=f".{name}.{os.getpid()}.staging.", dir=folder)
         os.close(fd)
     except OSError as error:
-        raise ValueError(f"cannot write {path!r}: {error.strerror}") from None
+        raise ValueError(f"cannot write {shown(path)}: {error.strerror}") from None
     try:
         yield tmp
         fd = os.open(tmp, os.O_RDONLY)
@@ -262,19 +490,34 @@ def atomic_file(path: str, *, shared: bool = True):
             os.close(fd)
         if shared:
             os.chmod(tmp, 0o666 & ~_umask())
+        written = marker_files(folder)
+        if written is not None and name not in written:
+            marker = os.path.join(folder, f"{MARKER}.{os.getpid()}.staging")
+            _write_marker(marker, written | {name})
+            os.replace(marker, os.path.join(folder, MARKER))
         os.replace(tmp, path)
+        _fsync_dir(folder)
     except OSError as error:
-        raise ValueError(f"cannot write {path!r}: {error.strerror}") from None
+        raise ValueError(f"cannot write {shown(path)}: {error.strerror}") from None
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
+
+
+def _write_marker(path: str, names) -> None:
+    """The marker at ``path``: the package wrote ``names`` (synced)."""
+    with open(path, "w", encoding="utf-8") as f:
+        json.dump({"written_by": "satrise-drake", "files": sorted(names)}, f, indent=1)
+        f.write("\n")
+        f.flush()
+        os.fsync(f.fileno())
 
 
 def atomic_write_text(path: str, text: str, *, shared: bool = True) -> int:
     """Writes ``text`` to ``path`` at once (``atomic_file``); returns its size in bytes."""
     with atomic_file(path, shared=shared) as tmp, open(tmp, "w") as f:
         f.write(text)
-    return os.path.getsize(path)
+    return os.path.getsize(resolved(path, "output file"))
 
 
 def write_json(path: str, data: dict) -> None:

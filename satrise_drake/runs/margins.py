@@ -91,8 +91,8 @@ def margins_of(model_abcd, period: float, omega: np.ndarray | None = None) -> Ma
     5 rad/s on the sampled loop, while its ``frd`` method agrees with a bisection on the
     response to the digits reported.
 
-    Of several gain crossovers the one nearest to -1 is reported (the smallest |phase
-    margin|, the margin in (-180, 180]); of the phase crossovers, the smallest gain margin
+    Of several gain crossovers the one nearest to -1 is reported (the phase margin of least
+    magnitude, the margin in (-180, 180]); of the phase crossovers, the smallest gain margin
     above 0 dB (up) and the largest below (down).
     """
     control = require_control()
@@ -112,7 +112,7 @@ def margins_of(model_abcd, period: float, omega: np.ndarray | None = None) -> Ma
     crossings = np.isfinite(pm) & np.isfinite(wgc)
     if crossings.any():
         wrapped = np.array([_wrap(float(value)) for value in pm])
-        # The crossover nearest to -1: the smallest |phase margin| (in (-180, 180]).
+        # The crossover nearest to -1: the phase margin (in (-180, 180]) of least magnitude.
         worst = int(np.argmin(np.where(crossings, np.abs(wrapped), np.inf)))
         crossover, phase_margin = float(wgc[worst]), float(wrapped[worst])
     else:

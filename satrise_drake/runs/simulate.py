@@ -23,6 +23,8 @@ from satrise_drake.runs.metrics import rms, steady_state_mask
 from satrise_drake.runs.run import Run, Summary
 
 ProgressCallback = Callable[[float, float], None]
+# The wall time a paced run spends in Drake between returns to Python [s].
+PACED_CHUNK_WALL_S = 0.1
 
 
 def configure_simulator(simulator: Simulator, config: SimulationConfig | None = None) -> Simulator:
@@ -96,6 +98,11 @@ class Runner:
         payload = scenario.payload
         attach_at = payload.attach_time_s if payload.mass_kg > 0 else math.inf
         pending = 0.0 < attach_at < duration
+        # A paced run returns to Python at least every PACED_CHUNK_WALL_S of wall time, so
+        # that a signal is heard while Drake sleeps to keep the pace.
+        rate = scenario.simulation.simulator.target_realtime_rate
+        if rate > 0:
+            chunk_s = min(chunk_s, PACED_CHUNK_WALL_S * rate)
         wall_start = time.perf_counter()
         simulator.Initialize()
         failure = None
@@ -201,10 +208,16 @@ def _collect(experiment: Experiment, scenario: Scenario, simulator: Simulator, d
     end_time = float(context.get_time())
     try:
         mask = steady_state_mask(t, scenario.steady_state_from_s)
-        rms_error = rms(e1_deg[mask], axis=0)
-        rms_torque = rms(tau[mask], axis=0)
-    except ValueError:
+    except ValueError:  # the run ended before its steady state: no figures to form
         rms_error = rms_torque = np.full(n, np.nan)
+    else:
+        with np.errstate(over="ignore"):
+            rms_error = rms(e1_deg[mask], axis=0)
+            rms_torque = rms(tau[mask], axis=0)
+        if all_finite and not (np.all(np.isfinite(rms_error))
+                               and np.all(np.isfinite(rms_torque))):
+            all_finite = False
+            failure = "a steady-state RMS overflowed (the signals are finite, their squares not)"
     controller = loop.controller
     switches = (spec.switch_counts(controller, controller.GetMyContextFromRoot(context))
                 if spec.switch_counts else None)

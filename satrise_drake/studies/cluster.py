@@ -34,6 +34,12 @@ from satrise_drake.runs.simulate import Runner
 # How long a LocalCluster's worker process may take to start (a loaded machine spawns and
 # imports slowly) [s].
 STARTUP_TIMEOUT_S = 120.0
+# How long a client waits to reach an existing scheduler [s].
+CONNECT_TIMEOUT_S = 20.0
+# A study whose cluster has had no worker this long ends with failed rows [s].
+WORKERLESS_TIMEOUT_S = 60.0
+# How often a study looks at its tasks and workers [s].
+POLL_S = 0.5
 # Diagrams a worker process keeps (least recently used dropped first).
 RUNNER_CACHE_SIZE = 6
 _RUNNERS: OrderedDict = OrderedDict()
@@ -156,76 +162,128 @@ def _figures(summary, scenario: Scenario) -> dict:
 
 
 @contextlib.contextmanager
+def _quiet_dask():
+    """Dask's own loggers at CRITICAL for the block: a worker that dies is a failed row, and
+    its tracebacks are not the command's output."""
+    loggers = [logging.getLogger(name) for name in ("distributed", "tornado")]
+    levels = [logger.level for logger in loggers]
+    for logger in loggers:
+        logger.setLevel(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        for logger, level in zip(loggers, levels):
+            logger.setLevel(level)
+
+
+@contextlib.contextmanager
 def dask_client(scheduler: str | None = None, workers: int | None = None) -> Iterator:
     """A ``dask.distributed.Client``: on ``scheduler`` (``tcp://host:port``) if given, else
     on a ``LocalCluster`` of ``workers`` processes (default: one per core) with one thread
-    each, started here and stopped on exit."""
+    each, listening on the loopback interface only (no dashboard), started here and stopped
+    on exit.
+
+    Raises:
+        ValueError: one line: the extra is missing, the scheduler does not answer as a Dask
+            scheduler, or the LocalCluster does not start.
+    """
     try:
         from dask.distributed import Client, LocalCluster
     except ImportError:
         raise ValueError("the studies need dask.distributed: pip install "
                          "'satrise-drake[studies]'") from None
-    if scheduler:
+    with _quiet_dask():
+        if scheduler:
+            try:
+                client = Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S:g}s")
+            except (Exception, MemoryError) as error:  # noqa: BLE001 (any answer but Dask's)
+                raise ValueError(f"cannot use the Dask scheduler {scheduler!r}: "
+                                 f"{_one_line(error)[:160]} (is it a running Dask scheduler, "
+                                 "tcp://host:port?)") from None
+            try:
+                yield client
+            finally:
+                client.close()
+            return
+        count = workers or os.cpu_count() or 1
         try:
-            client = Client(scheduler, timeout="20s")
-        except (OSError, TimeoutError, ValueError) as error:
-            raise ValueError(f"cannot reach the Dask scheduler {scheduler!r}: "
-                             f"{str(error).splitlines()[0] if str(error) else type(error).__name__}"
-                             ) from None
+            cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True,
+                                   host="127.0.0.1", dashboard_address=None,
+                                   silence_logs=logging.CRITICAL,
+                                   death_timeout=STARTUP_TIMEOUT_S)
+        except (RuntimeError, OSError, TimeoutError) as error:
+            raise ValueError(f"the Dask LocalCluster of {count} workers did not start: "
+                             f"{_one_line(error)} (a worker process that dies or does not "
+                             f"start within {STARTUP_TIMEOUT_S:g} s; --scheduler uses a running "
+                             "cluster)") from None
+        client = Client(cluster)
         try:
             yield client
         finally:
             client.close()
-        return
-    count = workers or os.cpu_count() or 1
-    try:
-        # The dashboard is off: nothing listens beyond the scheduler's own port (loopback).
-        cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None,
-                               silence_logs=logging.ERROR, death_timeout=STARTUP_TIMEOUT_S)
-    except (RuntimeError, OSError, TimeoutError) as error:
-        raise ValueError(f"the Dask LocalCluster of {count} workers did not start: "
-                         f"{_one_line(error)} (a worker process that dies or does not start "
-                         f"within {STARTUP_TIMEOUT_S:g} s; --scheduler uses a running "
-                         "cluster)") from None
-    client = Client(cluster)
-    try:
-        yield client
-    finally:
-        client.close()
-        cluster.close()
+            cluster.close()
 
 
 def run_tasks(client, tasks: list[Task],
-              progress: Callable[[int, int], None] | None = None) -> list[dict]:
+              progress: Callable[[int, int], None] | None = None, *,
+              workerless_timeout_s: float | None = None) -> list[dict]:
     """Runs ``tasks`` on ``client``; their rows in task order. ``progress(done, total)`` is
     called as each finishes.
 
     A task whose worker died (Dask retries it on another worker, and gives up with
     ``KilledWorker`` after ``distributed.scheduler.allowed-failures`` deaths, 3 by default)
     or that could not run at all becomes a ``failed`` row with the reason; the others go on.
+    When the cluster has had no worker for ``workerless_timeout_s`` (default
+    ``WORKERLESS_TIMEOUT_S``: workers killed as they come back, whose nannies stop restarting
+    them), the tasks not finished become failed rows saying so, and the study ends.
 
     Raises:
         StudyInterrupted: the study stopped (an interrupt, the cluster lost) before every
             task finished; it holds the rows that did, in task order.
     """
-    from dask.distributed import as_completed
+    from dask.distributed import wait
 
+    timeout = WORKERLESS_TIMEOUT_S if workerless_timeout_s is None else workerless_timeout_s
     rows: list[dict | None] = [None] * len(tasks)
     futures = []
     try:
-        futures = client.map(run_task, tasks, pure=False)
-        index = {future.key: i for i, future in enumerate(futures)}
-        if progress:
-            progress(0, len(tasks))
-        for done, future in enumerate(as_completed(futures), start=1):
-            i = index[future.key]
-            try:
-                rows[i] = future.result()
-            except Exception as error:  # noqa: BLE001 (a dead worker: a failed row)
-                rows[i] = failed_row(tasks[i], f"the run's worker failed: {_one_line(error)}")
+        with _quiet_dask():
+            futures = client.map(run_task, tasks, pure=False)
+            pending = dict(enumerate(futures))
             if progress:
-                progress(done, len(tasks))
+                progress(0, len(tasks))
+            workerless_since = None
+            while pending:
+                try:
+                    done, _ = wait(list(pending.values()), timeout=POLL_S,
+                                   return_when="FIRST_COMPLETED")
+                except TimeoutError:  # nothing finished within POLL_S
+                    done = set()
+                for i, future in list(pending.items()):
+                    if future not in done:
+                        continue
+                    del pending[i]
+                    try:
+                        rows[i] = future.result()
+                    except Exception as error:  # noqa: BLE001 (a dead worker: a failed row)
+                        rows[i] = failed_row(tasks[i],
+                                             f"the run's worker failed: {_one_line(error)}")
+                    if progress:
+                        progress(len(tasks) - len(pending), len(tasks))
+                if done or not pending:
+                    workerless_since = None
+                    continue
+                if _workers(client):
+                    workerless_since = None
+                elif workerless_since is None:
+                    workerless_since = time.monotonic()
+                elif time.monotonic() - workerless_since > timeout:
+                    message = (f"no Dask worker alive for {timeout:g} s (the workers died as "
+                               "they started); the run never finished")
+                    for i in pending:
+                        rows[i] = failed_row(tasks[i], message)
+                    client.cancel(list(pending.values()))
+                    break
     except BaseException as error:
         with contextlib.suppress(Exception):
             client.cancel(futures)
@@ -233,3 +291,10 @@ def run_tasks(client, tasks: list[Task],
         raise StudyInterrupted([row for row in rows if row is not None], len(tasks),
                                reason) from error
     return rows
+
+
+def _workers(client) -> int:
+    try:
+        return len(client.scheduler_info()["workers"])
+    except Exception:  # noqa: BLE001 (a scheduler that went away has no workers)
+        return 0

@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, Context, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from satrise_drake.systems.per_joint import describe
 from satrise_drake.systems.scalars import SCALARS, math_for
 
 
@@ -34,7 +35,7 @@ def disturbance_arrays(num_joints: int, sine_amplitude_nm=(), sine_frequency_rad
         array = np.asarray(value, dtype=float) if len(value) else np.zeros(num_joints)
         if array.shape != (num_joints,) or not np.all(np.isfinite(array)):
             raise ValueError(f"disturbance '{name}' must hold {num_joints} finite numbers; "
-                             f"got {list(value)!r}")
+                             f"got {describe(list(value))}")
         arrays.append(array)
     if not (math.isfinite(step_start_s) and step_start_s >= 0 and step_duration_s > 0):
         raise ValueError("disturbance needs step_start_s >= 0 and step_duration_s > 0")

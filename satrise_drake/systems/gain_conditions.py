@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from satrise_drake.systems.gains import SaturatedRiseGains
+from satrise_drake.systems.per_joint import describe
 
 
 @dataclass(frozen=True)
@@ -123,10 +124,10 @@ def _per_joint(name, value, n, allow_zero=False) -> np.ndarray:
     array = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy() \
         if np.ndim(value) == 0 else np.asarray(value, dtype=float)
     if array.shape != (n,):
-        raise ValueError(f"{name} must be a number or {n} numbers; got {value!r}")
+        raise ValueError(f"{name} must be a number or {n} numbers; got {describe(value)}")
     if not np.all(np.isfinite(array)) or np.any(array < 0) or (not allow_zero and np.any(array == 0)):
         raise ValueError(f"{name} must be finite and {'>= 0' if allow_zero else 'positive'}; "
-                         f"got {value!r}")
+                         f"got {describe(value)}")
     return array
 
 

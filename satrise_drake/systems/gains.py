@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from satrise_drake.systems.per_joint import per_joint_arrays
+from satrise_drake.systems.per_joint import describe, per_joint_arrays
 
 GAIN_NAMES = ("alpha1", "alpha2", "alpha3", "gamma1", "gamma2", "beta")
 # gamma1 sets the number of joints, so it is checked first.
@@ -100,11 +100,11 @@ class StateProjection:
     def validate(self) -> "StateProjection":
         if self.coordinates not in ("tanh", "raw"):
             raise ValueError(
-                f"projection 'coordinates' must be 'tanh' or 'raw'; got {self.coordinates!r}")
+                f"projection 'coordinates' must be 'tanh' or 'raw'; got {describe(self.coordinates)}")
         for name in ("e_f_bound", "v_bound"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or math.isnan(value) or value <= 0:
-                raise ValueError(f"projection '{name}' must be positive (or .inf); got {value!r}")
+                raise ValueError(f"projection '{name}' must be positive (or .inf); got {describe(value)}")
         return self
 
     @property

@@ -24,7 +24,7 @@ from pydrake.systems.primitives import Adder, Demultiplexer, LinearSystem, Matri
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from satrise_drake.systems.expressions import expression_system
-from satrise_drake.systems.per_joint import check_num_joints
+from satrise_drake.systems.per_joint import check_num_joints, describe
 from satrise_drake.systems.scalars import SCALARS
 
 
@@ -47,7 +47,7 @@ def check_counts(counts_per_revolution, num_joints: int) -> np.ndarray:
     counts = np.broadcast_to(np.asarray(counts_per_revolution, dtype=float), (num_joints,))
     if not np.all(np.isfinite(counts)) or np.any(counts < 1) or np.any(counts != np.round(counts)):
         raise ValueError("encoder counts_per_revolution must be whole numbers >= 1; got "
-                         f"{counts_per_revolution!r}")
+                         f"{describe(counts_per_revolution)}")
     return counts.copy()
 
 
@@ -59,9 +59,9 @@ def check_noise(std_rad, num_joints: int, seed) -> np.ndarray:
     """
     std = np.broadcast_to(np.asarray(std_rad, dtype=float), (num_joints,))
     if not np.all(np.isfinite(std)) or np.any(std < 0):
-        raise ValueError(f"position noise std must be finite and >= 0; got {std_rad!r}")
+        raise ValueError(f"position noise std must be finite and >= 0; got {describe(std_rad)}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"noise seed must be a non-negative integer; got {seed!r}")
+        raise ValueError(f"noise seed must be a non-negative integer; got {describe(seed)}")
     return std.copy()
 
 
