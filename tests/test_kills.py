@@ -36,26 +36,167 @@ def consistent(out) -> float:
     return summary["duration_s"]
 
 
-def test_a_simulate_killed_while_it_replaces_a_folder_leaves_the_old_or_the_new(tmp_path):
+def phase(parent, pid: int, name: str = "out") -> str | None:
+    """What the writer ``pid`` of ``name`` is doing, from what ``parent`` holds:
+    ``"writing"`` (its staging folder, no marker in it yet), ``"placing"`` (the staging folder
+    marked: synced, about to trade places), or None (no staging folder of it)."""
+    try:
+        entries = os.listdir(parent)
+    except OSError:
+        return None
+    for entry in entries:
+        if entry.startswith(f".{name}.{pid}.staging."):
+            marked = os.path.exists(os.path.join(parent, entry, MARKER))
+            return "placing" if marked else "writing"
+    return None
+
+
+def test_kills_aimed_at_every_step_of_the_replacement_leave_the_old_or_the_new(tmp_path):
+    """36 kills (SIGKILL, SIGTERM, SIGINT in turn), each aimed at a step the writer is seen
+    in (writing its staging folder, or placing it: marked and synced), and the rest at the
+    command's end: at every one the folder is a whole old or new run; an interrupt is exit
+    130 (before the folder was placed) or 0 (after: it is whole); the next write tidies up."""
     out = tmp_path / "out"
     assert simulate(out, 0.1).wait(timeout=120) == 0
-    assert consistent(out) == pytest.approx(0.1)
-    start = time.perf_counter()
-    assert simulate(out, 0.3).wait(timeout=120) == 0
-    whole = time.perf_counter() - start
-    seen = set()
-    for k in range(16):  # kills spread over the command's last half, where it writes
+    signals = (signal.SIGKILL, signal.SIGTERM, signal.SIGINT)
+    aims = ("writing", "placing", None)
+    seen, hits = set(), {aim: 0 for aim in aims}
+    for k in range(36):
         duration = 0.1 if k % 2 else 0.3
+        signum, aim = signals[k % 3], aims[(k // 3) % 3]
         process = simulate(out, duration)
-        time.sleep(whole * (0.5 + 0.6 * k / 16))
-        process.send_signal(signal.SIGKILL)
-        process.wait(timeout=60)
+        done, pid = process.poll, process.pid
+        if aim is None:  # at the end: just after the staging folder goes
+            wait_for(lambda done=done, pid=pid: phase(tmp_path, pid) or done() is not None)
+            wait_for(lambda done=done, pid=pid: not phase(tmp_path, pid) or done() is not None)
+        else:
+            wait_for(lambda aim=aim, done=done, pid=pid: phase(tmp_path, pid) == aim
+                     or done() is not None)
+        observed = phase(tmp_path, pid)
+        process.send_signal(signum)
+        code = process.wait(timeout=60)
+        if observed == aim:
+            hits[aim] += 1
         seen.add(round(consistent(out), 3))
+        if signum == signal.SIGKILL:
+            assert code in (-signal.SIGKILL, 0), code
+        elif aim is None:  # the command done, its interpreter exiting: that too may be hit
+            assert code in (130, 0, -signum), (k, code, process.stderr.read().decode())
+        else:
+            assert code in (130, 0), (k, aim, observed, code, process.stderr.read().decode())
     assert seen <= {0.1, 0.3}
+    assert hits["writing"] >= 6 and hits["placing"] + hits["writing"] >= 10, hits
     # The staging folders of the killed processes go with the next write beside them.
     assert simulate(out, 0.1).wait(timeout=120) == 0
     assert consistent(out) == pytest.approx(0.1)
-    assert [name for name in os.listdir(tmp_path) if name.startswith(".out.")] == []
+    assert sorted(os.listdir(tmp_path)) == ["out"]
+
+
+# A writer of a small output folder, stopped by the test at a chosen step: ``kill`` SIGKILLs
+# itself just after the exchange (before the old folder is removed); ``term`` sends itself
+# SIGTERM there (held: the folder is placed, then the command ends as a success); ``aside``
+# uses the scheme without ``exchange`` and SIGKILLs itself between its two renames.
+WRITER = """
+import os, signal, sys
+import satrise_drake.outputs.files as files
+mode, out, label = sys.argv[1], sys.argv[2], sys.argv[3]
+parent = os.path.dirname(out)
+real_fsync, real_rename = files._fsync_dir, os.rename
+def fsync(folder):
+    real_fsync(folder)
+    if folder == parent and mode in ("kill", "term"):
+        os.kill(os.getpid(), signal.SIGKILL if mode == "kill" else signal.SIGTERM)
+def rename(a, b):
+    real_rename(a, b)
+    if mode == "aside" and a == out:
+        os.kill(os.getpid(), signal.SIGKILL)
+files._fsync_dir = fsync
+if mode == "aside":
+    files.exchange = lambda a, b: False
+    files.os.rename = rename
+signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
+try:
+    with files.atomic_output_dir(out) as staging:
+        for name in ("summary.json", "log.txt"):
+            with open(os.path.join(staging, name), "w") as f:
+                f.write(label)
+except files.WrittenThenInterrupted:
+    sys.exit(0)
+"""
+
+
+def writer(mode: str, out, label: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", WRITER, mode, str(out), label],
+                          check=False, capture_output=True, text=True, timeout=120)
+
+
+def folder_label(out) -> str:
+    assert sorted(os.listdir(out)) == [MARKER, "log.txt", "summary.json"]
+    labels = {(out / name).read_text() for name in ("log.txt", "summary.json")}
+    assert len(labels) == 1
+    return labels.pop()
+
+
+def test_a_kill_between_the_exchange_and_the_removal_of_the_old_folder(tmp_path):
+    out = tmp_path / "out"
+    assert writer("none", out, "old").returncode == 0
+    result = writer("kill", out, "new")
+    assert result.returncode == -signal.SIGKILL
+    assert folder_label(out) == "new"  # placed whole, in one step
+    left = [name for name in os.listdir(tmp_path) if name != "out" and not name.endswith(".lock")]
+    assert len(left) == 1 and ".staging." in left[0]  # the old folder, at the staging name
+    assert folder_label(tmp_path / left[0]) == "old"
+    assert writer("none", out, "next").returncode == 0  # the next write removes it
+    assert folder_label(out) == "next" and sorted(os.listdir(tmp_path)) == ["out"]
+
+
+def test_an_interrupt_once_the_folder_is_placed_is_a_success(tmp_path):
+    out = tmp_path / "out"
+    assert writer("none", out, "old").returncode == 0
+    result = writer("term", out, "new")
+    assert result.returncode == 0, result.stderr
+    assert folder_label(out) == "new" and sorted(os.listdir(tmp_path)) == ["out"]
+
+
+def test_the_scheme_without_exchange_puts_a_set_aside_folder_back(tmp_path):
+    """Killed between its two renames, the scheme for systems without ``renameat2`` leaves
+    the old folder aside and none in place; the next write beside it puts it back first."""
+    out = tmp_path / "out"
+    assert writer("none", out, "old").returncode == 0
+    assert writer("aside", out, "new").returncode == -signal.SIGKILL
+    assert not out.exists()
+    aside = [name for name in os.listdir(tmp_path) if ".old." in name]
+    assert len(aside) == 1 and folder_label(tmp_path / aside[0]) == "old"
+    from satrise_drake.outputs.files import remove_stale_staging
+
+    remove_stale_staging(str(tmp_path), "out")  # what the next write does first
+    assert folder_label(out) == "old"
+    assert writer("none", out, "next").returncode == 0
+    assert folder_label(out) == "next" and sorted(os.listdir(tmp_path)) == ["out"]
+
+
+def test_the_scheme_without_exchange_undoes_its_first_rename_when_the_second_fails(tmp_path,
+                                                                                   monkeypatch):
+    from satrise_drake.outputs import files
+
+    out = tmp_path / "out"
+    with files.atomic_output_dir(str(out)) as staging:
+        (tmp_path / staging / "summary.json").write_text("old")
+    real = os.rename
+
+    def failing(a, b):
+        if b == str(out) and ".staging." in a:  # the second rename: the new folder in
+            raise OSError(28, "No space left on device")
+        return real(a, b)
+
+    monkeypatch.setattr(files, "exchange", lambda a, b: False)
+    monkeypatch.setattr(files.os, "rename", failing)
+    with pytest.raises(ValueError, match="No space left on device"), \
+            files.atomic_output_dir(str(out)) as staging:
+        (tmp_path / staging / "summary.json").write_text("new")
+    monkeypatch.undo()
+    assert (out / "summary.json").read_text() == "old"
+    assert sorted(os.listdir(tmp_path)) == ["out"]
 
 
 def handles(pid: int, signum: int) -> bool:

@@ -59,6 +59,12 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as error:
         print(f"{PROG}: error: {error}", file=sys.stderr)
         return 2
+    except ImportError as error:
+        if "initialization failed" not in str(error):
+            raise
+        # An extension module's first import, cut by an interrupt (Python reports it so).
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
     except KeyboardInterrupt as interrupt:
         written = getattr(interrupt, "path", None)  # outputs.files.WrittenThenInterrupted
         if written:

@@ -5,6 +5,10 @@ from __future__ import annotations
 import matplotlib
 
 matplotlib.use("Agg")  # Files only; never opens a window.
+# The Agg backend's extension module, loaded with the package rather than at the first
+# figure: an interrupt inside an extension module's first import becomes an ImportError, so
+# the command line loads the extensions it needs while it holds its signals back.
+import matplotlib.backends.backend_agg
 import matplotlib.pyplot as plt
 import numpy as np
 
