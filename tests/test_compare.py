@@ -8,6 +8,7 @@ from helpers import SUMMARY_KEYS
 from satrise_drake.assembly import load_scenario
 from satrise_drake.cli import main
 from satrise_drake.outputs.comparison import comparison_markdown
+from satrise_drake.outputs.files import MARKER
 from satrise_drake.runs.compare import Comparison
 from satrise_drake.runs.run import Run, Summary
 
@@ -17,7 +18,7 @@ def test_short_compare_run(tmp_path, capsys):
     out = tmp_path / "cmp"
     assert main(["compare", "--duration", "1.0", "--steady-from", "0.5", "--out", str(out),
                  "--quiet"]) == 0
-    assert sorted(os.listdir(out)) == ["comparison.json", "comparison.md",
+    assert sorted(os.listdir(out)) == [MARKER, "comparison.json", "comparison.md",
                                        "fig1_tracking_errors.png", "fig2_torques.png"]
     data = json.loads((out / "comparison.json").read_text())
     assert list(data["controllers"]) == ["pid-antiwindup", "adaptive-bounded", "saturated-rise"]

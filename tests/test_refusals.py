@@ -216,17 +216,23 @@ def test_studies_whose_runs_all_fail_write_their_table_and_exit_1(tmp_path, caps
         (tmp_path / "sw" / "sweep.md").read_text()
     assert any(name.startswith("runs.") for name in os.listdir(tmp_path / "sw"))
 
-    bad = scenario_file(tmp_path, "payload: {mass_kg: 0.3, link: link9}\n", "nolink.yaml")
-    code = run_cli(["region", "--controller", "pid-antiwindup", "--scenario", bad,
+    # The literal law (raw coordinates, no bounds) escapes in finite time from any offset.
+    literal = scenario_file(tmp_path, "controllers:\n  saturated-rise:\n    projection:\n"
+                                      "      coordinates: raw\n", "literal.yaml")
+    code = run_cli(["region", "--controller", "saturated-rise", "--scenario", literal,
                     "--points", "2", "--duration", "0.2", "--steady-from", "0.1",
                     "--out", str(tmp_path / "rg"), "--workers", "1", "--quiet"])
     err = capsys.readouterr().err
     assert code == 1 and "4 of 4 runs did not finish ok" in err, err
     assert (tmp_path / "rg" / "region.md").exists()
 
-    code = run_cli(["tune", "--controller", "pid-antiwindup", "--scenario", bad, "--trials", "2",
-                    "--duration", "0.2", "--steady-from", "0.1", "--workers", "1",
-                    "--out", str(tmp_path / "tn"), "--quiet"])
+    # A trajectory so fast that the adaptive law's feedforward alone exceeds the torque
+    # limits: every trial's controller refuses to be built (on the workers).
+    heavy = scenario_file(tmp_path, "trajectory: {frequency_rad_s: [50.0, 50.0], "
+                                    "ramp_per_s3: [100.0, 100.0]}\n", "fast.yaml")
+    code = run_cli(["tune", "--controller", "adaptive-bounded", "--scenario", heavy,
+                    "--trials", "2", "--duration", "0.2", "--steady-from", "0.1", "--workers",
+                    "1", "--out", str(tmp_path / "tn"), "--quiet"])
     err = capsys.readouterr().err
     assert code == 1 and "no trial of 2 was feasible" in err, err
     assert not (tmp_path / "tn" / "gains.yaml").exists()

@@ -172,17 +172,21 @@ def sensor_names() -> list[str]:
     return [spec.name for spec in registered_sensors()]
 
 
+def _lookup(registry: dict, name, kind: str):
+    try:
+        return registry[name]
+    except (KeyError, TypeError):
+        names = [spec.name for spec in sorted(registry.values(), key=lambda s: (s.order, s.name))]
+        raise ValueError(f"unknown {kind} {name!r}; choose from {', '.join(names)}") from None
+
+
 def controller_spec(name: str) -> ControllerSpec:
     """The spec of a registered controller.
 
     Raises:
         ValueError: one line naming the unknown name and the registered ones.
     """
-    try:
-        return _CONTROLLERS[name]
-    except (KeyError, TypeError):
-        raise ValueError(f"unknown controller {name!r}; choose from "
-                         f"{', '.join(controller_names())}") from None
+    return _lookup(_CONTROLLERS, name, "controller")
 
 
 def sensor_spec(name: str) -> SensorSpec:
@@ -191,11 +195,7 @@ def sensor_spec(name: str) -> SensorSpec:
     Raises:
         ValueError: one line naming the unknown name and the registered ones.
     """
-    try:
-        return _SENSORS[name]
-    except (KeyError, TypeError):
-        raise ValueError(f"unknown sensor {name!r}; choose from "
-                         f"{', '.join(sensor_names())}") from None
+    return _lookup(_SENSORS, name, "sensor")
 
 
 def controller_label(name: str) -> str:
