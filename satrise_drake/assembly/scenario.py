@@ -412,11 +412,6 @@ def validate_scenario(scenario: Scenario) -> "Scenario":
     return s
 
 
-def known_blocks() -> dict[str, list[str]]:
-    """The names a scenario's ``controllers`` and ``sensors`` may hold."""
-    return {"controllers": controller_names(), "sensors": sensor_names()}
-
-
 def _check_simulation(sim: SimulationConfig, duration_s: float,
                       steady_state_from_s: float) -> None:
     """What Drake's Simulator would refuse only once it runs, and the bounds on effort."""

@@ -180,7 +180,7 @@ def _quiet_dask():
 def dask_client(scheduler: str | None = None, workers: int | None = None) -> Iterator:
     """A ``dask.distributed.Client``: on ``scheduler`` (``tcp://host:port``) if given, else
     on a ``LocalCluster`` of ``workers`` processes (default: one per core) with one thread
-    each, listening on the loopback interface only (no dashboard), started here and stopped
+    each, listening on the loopback interface only, started here and stopped
     on exit.
 
     Raises:
@@ -207,8 +207,10 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
             return
         count = workers or os.cpu_count() or 1
         try:
+            # Everything on the loopback interface: the scheduler, the workers and the
+            # scheduler's HTTP server (a free port: no clash with another cluster's).
             cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True,
-                                   host="127.0.0.1", dashboard_address=None,
+                                   host="127.0.0.1", dashboard_address="127.0.0.1:0",
                                    silence_logs=logging.CRITICAL,
                                    death_timeout=STARTUP_TIMEOUT_S)
         except (RuntimeError, OSError, TimeoutError) as error:
