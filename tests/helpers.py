@@ -57,3 +57,25 @@ def require(module: str):
     if os.environ.get("CI"):
         return importlib.import_module(module)
     return pytest.importorskip(module)
+
+
+class WorkStarted(AssertionError):
+    """Raised by ``forbid_work`` where a refused command would have started its work."""
+
+
+def forbid_work(monkeypatch):
+    """Makes the start of any work fail the test: a run (``Runner.run``) or a Dask cluster
+    (``LocalCluster``, ``Client``). A refusal before the work then shows as the refusal;
+    one after it as this error (no timing involved)."""
+    from satrise_drake.runs.simulate import Runner
+
+    def started(*args, **kwargs):
+        raise WorkStarted("the command started its work before refusing")
+
+    monkeypatch.setattr(Runner, "run", started)
+    try:
+        import distributed
+    except ImportError:
+        return
+    monkeypatch.setattr(distributed, "LocalCluster", started)
+    monkeypatch.setattr(distributed, "Client", started)

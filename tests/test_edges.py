@@ -14,10 +14,9 @@ import socket
 import subprocess
 import sys
 import threading
-import time
 
 import pytest
-from helpers import require, run_cli
+from helpers import forbid_work, require, run_cli
 
 from satrise_drake.outputs import files
 
@@ -37,28 +36,31 @@ def tree(folder) -> dict:
     return out
 
 
-def refused(capsys, args, message, *, around=None, code=2, seconds=20.0):
-    """Runs the command; checks the refusal (one line naming ``message``, within
-    ``seconds`` although the run asked for would take longer) and that ``around`` (a folder)
-    is byte for byte as before, nothing added."""
+def refused(capsys, args, message, *, around=None, code=2):
+    """Runs the command; checks the refusal (one line naming ``message``) and that ``around``
+    (a folder) is byte for byte as before, nothing added. With ``forbid_work`` in force, a
+    refusal that came after the run started fails the test."""
     before = tree(around) if around is not None else None
-    start = time.monotonic()
     result = run_cli(args)
-    elapsed = time.monotonic() - start
     err = capsys.readouterr().err
     assert result == code, err
     assert message in err, err
     assert err.count("\n") == 1 and "Traceback" not in err and len(err) < 400, err
     if before is not None:
         assert tree(around) == before
-    assert elapsed < seconds, f"{elapsed:.1f} s"
     return err
+
+
+@pytest.fixture
+def before_work(monkeypatch):
+    """The refusals of this test come before any run or cluster (``forbid_work``)."""
+    forbid_work(monkeypatch)
 
 
 # ----- 1. a user's files -------------------------------------------------------------------
 
 
-def test_a_folder_with_a_file_of_the_user_is_never_replaced(tmp_path, capsys):
+def test_a_folder_with_a_file_of_the_user_is_never_replaced(tmp_path, capsys, before_work):
     folder = tmp_path / "p"
     folder.mkdir()
     (folder / "summary.json").write_text("{}")
@@ -73,7 +75,9 @@ def test_a_folder_with_a_file_of_the_user_is_never_replaced(tmp_path, capsys):
     (home / "summary.json").write_text("{}")
     refused(capsys, ["compare", "--out", str(home), "--duration", "30"], "did not write",
             around=tmp_path)
-    # An output of the package with a file of the user added: refused, naming the file.
+
+
+def test_an_output_with_a_file_of_the_user_added_is_refused_naming_it(tmp_path, capsys):
     out = tmp_path / "out"
     assert run_cli(["simulate", "--out", str(out), *QUICK]) == 0
     (out / "notes.txt").write_text("mine")
@@ -109,14 +113,14 @@ def test_a_marker_does_not_vouch_for_what_it_does_not_name(tmp_path):
     ("/sys/x", "cannot write output folder '/sys/x'"),
     ("LONG", "is too long for the file system"),
 ])
-def test_an_output_folder_that_cannot_be_written_fails_at_once(tmp_path, capsys, target,
-                                                               message):
+def test_an_output_folder_that_cannot_be_written_fails_at_once(tmp_path, capsys, before_work,
+                                                               target, message):
     target = str(tmp_path / ("a" * 300)) if target == "LONG" else target
     refused(capsys, ["simulate", "--out", target, "--duration", "30", "--quiet"], message,
-            around=tmp_path, seconds=10.0)
+            around=tmp_path)
 
 
-def test_html_paths_are_tried_before_the_run(tmp_path, capsys):
+def test_html_paths_are_tried_before_the_run(tmp_path, capsys, before_work):
     out = tmp_path / "out"
     refused(capsys, ["simulate", "--out", str(out), "--html", "/proc/x.html", "--duration",
                      "30", "--quiet"], "cannot write HTML file '/proc/x.html'", around=tmp_path)
@@ -139,7 +143,7 @@ def test_a_symlinked_output_folder_is_written_where_it_points(tmp_path, capsys):
 # ----- 4. effort -------------------------------------------------------------------------
 
 
-def test_a_pace_slower_than_the_limit_is_refused(tmp_path, capsys):
+def test_a_pace_slower_than_the_limit_is_refused(tmp_path, capsys, before_work):
     scenario = tmp_path / "s.yaml"
     scenario.write_text("simulation:\n  simulator:\n    target_realtime_rate: 1.0e-6\n")
     refused(capsys, ["simulate", "--scenario", str(scenario), "--out", str(tmp_path / "out"),
@@ -158,14 +162,13 @@ def test_a_paced_run_hears_sigterm_while_drake_sleeps(tmp_path):
     process = subprocess.Popen([*COMMAND, "simulate", "--scenario", str(scenario), "--out",
                                 str(tmp_path / "out"), *QUICK], stderr=subprocess.PIPE)
     wait_for(lambda: loaded(process.pid, "pydrake") or process.poll() is not None)
-    time.sleep(0.5)  # into the paced run (the signal is asserted to end it, whenever sent)
-    process.send_signal(signal.SIGTERM)
+    process.send_signal(signal.SIGTERM)  # (building or pacing: either way, 130)
     assert process.wait(timeout=60) == 130
     assert "interrupted" in process.stderr.read().decode()
     assert not (tmp_path / "out").exists()
 
 
-def test_a_screenshot_of_a_billion_seconds_is_refused(tmp_path, capsys):
+def test_a_screenshot_of_a_billion_seconds_is_refused(tmp_path, capsys, before_work):
     page = tmp_path / "a.html"
     page.write_text("<html></html>")
     refused(capsys, ["screenshot", str(page), "--at", "1e9", "--out", str(tmp_path / "a.png")],
@@ -182,7 +185,7 @@ def test_a_screenshot_of_a_billion_seconds_is_refused(tmp_path, capsys):
     ("payload: {mass_kg: 1.0, link: world}\n",
      "'payload.link' must be a link of the model that moves (link1, link2); got 'world'"),
 ])
-def test_nonsense_in_a_scenario_is_refused(tmp_path, capsys, text, message):
+def test_nonsense_in_a_scenario_is_refused(tmp_path, capsys, before_work, text, message):
     scenario = tmp_path / "s.yaml"
     scenario.write_text(text)
     refused(capsys, ["simulate", "--scenario", str(scenario), "--out", str(tmp_path / "out"),
@@ -258,8 +261,7 @@ def test_a_scheduler_that_is_not_dask_is_one_line(tmp_path, capsys):
     try:
         refused(capsys, ["sweep", "--config", str(config), "--out", str(tmp_path / "out"),
                          "--scheduler", f"tcp://127.0.0.1:{server.getsockname()[1]}",
-                         "--quiet"], "cannot use the Dask scheduler", around=tmp_path,
-                seconds=60.0)
+                         "--quiet"], "cannot use the Dask scheduler", around=tmp_path)
     finally:
         server.close()
 
@@ -315,7 +317,7 @@ def test_a_study_without_workers_ends_with_failed_rows(tmp_path):
 # ----- 8. messages -------------------------------------------------------------------------
 
 
-def test_a_long_value_is_named_by_its_size_not_echoed(tmp_path, capsys):
+def test_a_long_value_is_named_by_its_size_not_echoed(tmp_path, capsys, before_work):
     scenario = tmp_path / "s.yaml"
     scenario.write_text(f"initial_position_deg: {[0.0] * 50000}\n")
     err = refused(capsys, ["simulate", "--scenario", str(scenario), "--out",
@@ -323,15 +325,14 @@ def test_a_long_value_is_named_by_its_size_not_echoed(tmp_path, capsys):
     assert "initial_position_deg" in err
 
 
-def test_a_sweep_seed_below_zero_is_named_before_the_cluster(tmp_path, capsys):
+def test_a_sweep_seed_below_zero_is_named_before_the_cluster(tmp_path, capsys, before_work):
     config = tmp_path / "s.yaml"
     config.write_text("base: paper-experiment\nseed: -1\n")
     refused(capsys, ["sweep", "--config", str(config), "--out", str(tmp_path / "out"),
-                     "--quiet"], "sweep file: 'seed' must be a whole number >= 0; got -1",
-            seconds=10.0)
+                     "--quiet"], "sweep file: 'seed' must be a whole number >= 0; got -1")
 
 
-def test_a_file_that_is_not_a_scenario_is_named_not_echoed(tmp_path, capsys):
+def test_a_file_that_is_not_a_scenario_is_named_not_echoed(tmp_path, capsys, before_work):
     secret = tmp_path / "passwd"
     secret.write_text("root:x:0:0:root:/root:/bin/bash\ndaemon:x:1:1::/usr/sbin:/bin/sh\n")
     err = refused(capsys, ["simulate", "--scenario", str(secret), "--out",

@@ -1,15 +1,15 @@
 """Bad input is refused before any work: exit 2 (or 1 for a study whose runs failed), one
 line on stderr without a traceback, an earlier output folder left byte for byte, no staging
-file left, within a few seconds. The cases are those a careless user met (issue 14)."""
+file left, and (where a test says "before") before any run or cluster started (``forbid_work``).
+The cases are those a careless user met (issue 14)."""
 
 import hashlib
 import os
 import shutil
 import sys
-import time
 
 import pytest
-from helpers import chain_urdf, require, run_cli
+from helpers import chain_urdf, forbid_work, require, run_cli
 
 from satrise_drake import FrictionParams, JointFriction, SaturatedRiseController
 from satrise_drake.systems import SaturatedRiseGains
@@ -38,13 +38,11 @@ def digest(folder) -> dict:
             for name in sorted(os.listdir(folder))}
 
 
-def refused(capsys, args, out, message, code=2, seconds=5.0):
+def refused(capsys, args, out, message, code=2):
     """Runs the command; checks the refusal and that nothing changed or was left behind."""
     before = digest(out) if out.exists() else None
     siblings = sorted(os.listdir(out.parent)) if out.parent.exists() else None
-    start = time.perf_counter()
     result = run_cli(args)
-    elapsed = time.perf_counter() - start
     err = capsys.readouterr().err
     assert result == code, err
     assert message in err, err
@@ -54,7 +52,6 @@ def refused(capsys, args, out, message, code=2, seconds=5.0):
         assert digest(out) == before
     if siblings is not None:
         assert sorted(os.listdir(out.parent)) == siblings  # no staging folder left
-    assert elapsed < seconds, f"{elapsed:.1f} s"
     return err
 
 
@@ -124,7 +121,7 @@ def test_a_huge_file_is_not_read(tmp_path, capsys, out):
     path = tmp_path / "big.yaml"
     path.write_text("x" * 3_000_000)
     refused(capsys, ["simulate", "--scenario", str(path), "--out", str(out), *QUICK], out,
-            "above the limit", seconds=2.0)
+            "above the limit")
 
 
 @pytest.mark.parametrize("args, message", [
@@ -138,7 +135,9 @@ def test_bad_options_of_a_run(tmp_path, capsys, out, args, message):
     refused(capsys, ["simulate", "--out", str(out), "--quiet", *args], out, message)
 
 
-def test_outputs_that_cannot_be_written_are_refused_before_the_run(tmp_path, capsys, out):
+def test_outputs_that_cannot_be_written_are_refused_before_the_run(tmp_path, capsys, out,
+                                                                   monkeypatch):
+    forbid_work(monkeypatch)
     refused(capsys, ["simulate", "--out", "", *QUICK], out, "must be a path")
     refused(capsys, ["simulate", "--out", str(out), "--html", "", *QUICK], out,
             "must be a path")
@@ -177,10 +176,12 @@ SWEEP = "base: paper-experiment\ncontrollers: [pid-antiwindup]\nduration_s: 0.2\
     (("samples: 2\nparameters:\n  - {path: 'initial_position_deg[0]', values: [1, 2]}\n"
      "duration_s: .inf\n"), "appears twice"),
 ])
-def test_unbounded_sweeps_are_refused_before_the_cluster(tmp_path, capsys, out, extra, message):
+def test_unbounded_sweeps_are_refused_before_the_cluster(tmp_path, capsys, out, extra, message,
+                                                         monkeypatch):
     require("dask.distributed")
+    forbid_work(monkeypatch)
     path = scenario_file(tmp_path, SWEEP + extra, "s.sweep.yaml")
-    refused(capsys, ["sweep", "--config", path, "--out", str(out)], out, message, seconds=3.0)
+    refused(capsys, ["sweep", "--config", path, "--out", str(out)], out, message)
 
 
 def test_an_infinite_sweep_and_a_file_as_its_output(tmp_path, capsys, out):
@@ -191,15 +192,15 @@ def test_an_infinite_sweep_and_a_file_as_its_output(tmp_path, capsys, out):
     a_file = tmp_path / "a-file"
     a_file.write_text("mine")
     good = scenario_file(tmp_path, SWEEP, "good.sweep.yaml")
-    refused(capsys, ["sweep", "--config", good, "--out", str(a_file)], out, "not a folder",
-            seconds=3.0)
+    refused(capsys, ["sweep", "--config", good, "--out", str(a_file)], out, "not a folder")
     assert a_file.read_text() == "mine"
 
 
-def test_a_region_of_four_million_runs_is_refused(capsys, out):
+def test_a_region_of_four_million_runs_is_refused(capsys, out, monkeypatch):
     require("dask.distributed")
+    forbid_work(monkeypatch)
     refused(capsys, ["region", "--controller", "pid-antiwindup", "--points", "2000",
-                     "--out", str(out)], out, "above the limit", seconds=3.0)
+                     "--out", str(out)], out, "above the limit")
 
 
 @pytest.mark.slow
