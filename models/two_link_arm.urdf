@@ -15,7 +15,8 @@
   elbow rotor and is counterbalanced about the elbow (lc2 = 0.01 m), which keeps the
   coupling p3 small: with gamma1_2 = 13 rad/s^2 the elbow can only be held if joint 1's
   friction, turned into elbow acceleration by M^-1(q), stays inside that authority.
-  The joints are continuous (no position limits); each has an actuator.
+  The joints are continuous (no position limits); each has an actuator, its effort limit
+  the paper's torque limit.
 -->
 <robot name="two_link_arm">
   <material name="base_grey"><color rgba="0.35 0.35 0.38 1"/></material>
@@ -57,6 +58,8 @@
     <parent link="base"/>
     <child link="link1"/>
     <axis xyz="0 0 1"/>
+    <!-- The paper's amplifier limit |tau_1| <= 60 N m (section VI). -->
+    <limit effort="60"/>
   </joint>
 
   <link name="link2">
@@ -86,6 +89,8 @@
     <child link="link2"/>
     <origin xyz="0.40 0 0"/>
     <axis xyz="0 0 1"/>
+    <!-- |tau_2| <= 15 N m. -->
+    <limit effort="15"/>
   </joint>
 
   <transmission type="SimpleTransmission" name="joint1_transmission">

@@ -63,7 +63,9 @@ def test_a_scenario_of_another_arm_states_only_what_it_runs(tmp_path):
 
 @pytest.mark.parametrize("drop, match", [
     ("trajectory", r"scenario 'trajectory': trajectory 'offset_deg' must have 3 entries"),
-    ("torque_limits_nm", r"'torque_limits_nm' must hold 3 positive numbers"),
+    # The model gives its joints no effort limit (the paper's arm gives them: 60 and 15 N m).
+    ("torque_limits_nm", (r"scenario 'torque_limits_nm': the model 'three_link_arm.urdf' "
+                          r"gives joint 'joint0' no effort limit; set torque_limits_nm")),
 ])
 def test_what_has_no_meaning_for_another_arm_is_asked_for_by_name(tmp_path, drop, match):
     lines = THREE_LINKS.splitlines(keepends=True)

@@ -13,7 +13,6 @@ import numpy as np
 from pydrake.multibody.tree import SpatialInertia, UnitInertia
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 
-from satrise_drake.assembly.arm import load_arm
 from satrise_drake.assembly.loop import TrackingLoop, add_tracking_loop
 from satrise_drake.assembly.registry import (
     DEFAULT_CONTROLLER,
@@ -112,12 +111,12 @@ def build_experiment(scenario: Scenario, controller: str = DEFAULT_CONTROLLER, *
     scenario = with_controller_block(scenario, controller)
     spec = controller_spec(controller)
     builder = DiagramBuilder()
-    plant = load_arm(scenario.model, builder)
+    plant = scenario.load_arm(builder)
     n = plant.num_velocities()
     if scenario.payload.mass_kg > 0 and not plant.HasBodyNamed(scenario.payload.link):
         raise ValueError(f"scenario 'payload.link': the model has no body named "
                          f"{scenario.payload.link!r}")
-    controller_plant = load_arm(scenario.controller_model) if scenario.controller_model else None
+    controller_plant = scenario.load_arm(controller=True) if scenario.controller_model else None
     if controller_plant is not None and controller_plant.num_velocities() != n:
         raise ValueError(f"scenario 'controller_model' {scenario.controller_model!r} has "
                          f"{controller_plant.num_velocities()} joints, the model {n}")
@@ -135,6 +134,7 @@ def build_experiment(scenario: Scenario, controller: str = DEFAULT_CONTROLLER, *
         inertia_scale=scenario.controller_inertia_scale,
         log_period_s=scenario.simulation.log_period_s if log else None,
         break_at=break_at,
+        gravity_feedforward=scenario.gravity_feedforward,
     )
     return Experiment(scenario, controller, builder.Build(), loop)
 

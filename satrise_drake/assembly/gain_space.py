@@ -18,7 +18,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from satrise_drake.assembly.arm import load_arm
 from satrise_drake.assembly.experiment import (
     build_experiment,
     set_context,
@@ -42,7 +41,7 @@ def effective_inertia(scenario: Scenario) -> np.ndarray:
     minimum over the arm's configurations (each free coordinate over its position limits,
     or a full turn where it has none): a grid of ``GRID_POINTS`` per coordinate while small
     enough (a planar two-link arm: exactly q2 over a turn), else seeded draws."""
-    plant = load_arm(scenario.model)
+    plant = scenario.load_arm()
     context = plant.CreateDefaultContext()
     n = plant.num_velocities()
     lower = np.where(np.isfinite(plant.GetPositionLowerLimits()), plant.GetPositionLowerLimits(),

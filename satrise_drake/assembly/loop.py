@@ -7,9 +7,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import DiagramBuilder, LeafSystem, System
 from pydrake.systems.primitives import (
     Adder,
+    Gain,
     LogVectorOutput,
     MatrixGain,
     PassThrough,
@@ -38,6 +40,9 @@ class TrackingLoop:
     sensors: list = field(default_factory=list)
     # The zero-order hold on the torque of a sampled loop.
     torque_hold: ZeroOrderHold | None = None
+    # Drake's InverseDynamics in gravity-compensation mode: the feedforward g_hat(q) of a
+    # torque controller (the inertia shaping adds it for an acceleration-level law).
+    gravity_feedforward: InverseDynamics | None = None
     # Recorded signals by name: "state", "desired_state", "control", "torque" and every
     # other output of the controller under its port name ("signals", "theta_hat", ...).
     loggers: dict[str, VectorLogSink] = field(default_factory=dict)
@@ -74,6 +79,7 @@ def add_tracking_loop(
     inertia_scale: float = 1.0,
     log_period_s: float | None = 1e-3,
     break_at: str | None = None,
+    gravity_feedforward: bool = False,
 ) -> TrackingLoop:
     """Adds the tracking loop around ``plant`` (already in ``builder``) and connects it.
 
@@ -81,10 +87,10 @@ def add_tracking_loop(
     plant's state fed back as ``estimated_state`` and, when given, ``friction`` on the
     plant's ``applied_generalized_force`` input::
 
-        trajectory --desired_state--> controller --control--> InertiaShaping --> Saturation
-            ^                             ^                         ^                |
-            |                             +---- plant state --------+                v
-            |                                                    friction ------> plant
+        trajectory --desired_state--> controller --control--> InertiaShaping --(+)--> Saturation
+                                          ^                     ^            ^         |
+                                          +---- plant state ----+-- g_hat(q) (option)  v
+                                                                     friction ----> plant
 
     Args:
         builder: the builder holding ``plant``.
@@ -112,6 +118,12 @@ def add_tracking_loop(
             ``torque_limits`` (the limits the controllers were designed for).
         inertia_scale: model mismatch, ``M_hat = inertia_scale * M`` in ``InertiaShaping``.
         log_period_s: sample period of the loggers; None adds no loggers.
+        gravity_feedforward: add ``g_hat(q)``, the torque that holds ``controller_plant``
+            (or ``plant``) against its gravity at the measured ``q`` (scaled by
+            ``inertia_scale``), to the controller's torque, before the hold and the
+            Saturation: ``tau = M_hat(q) u + g_hat(q)`` (in ``InertiaShaping``), or ``u +
+            g_hat(q)`` for a torque controller (Drake's ``InverseDynamics`` in
+            ``kGravityCompensation`` mode).
         break_at: None for the closed loop; ``"torque"``, ``"control"`` or ``"state"``
             (``BREAK_POINTS``) for the loop broken there, with the diagram input ``loop_input`` and output
             ``loop_output`` on either side of the break (for linearisation: the loop closed
@@ -160,10 +172,26 @@ def add_tracking_loop(
         builder.ExportOutput(torque, "loop_output")
         torque = _loop_input(builder, n)
     if control_is_acceleration:
-        shaping = builder.AddSystem(InertiaShaping(controller_plant or plant, inertia_scale))
+        shaping = builder.AddSystem(InertiaShaping(controller_plant or plant, inertia_scale,
+                                                   gravity_feedforward=gravity_feedforward))
         builder.Connect(measured, shaping.get_estimated_state_input_port())
         builder.Connect(torque, shaping.get_control_input_port())
         torque = shaping.get_generalized_force_output_port()
+    feedforward = None
+    if gravity_feedforward and not control_is_acceleration:
+        feedforward = builder.AddSystem(InverseDynamics(
+            controller_plant or plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation))
+        feedforward.set_name("gravity_feedforward")
+        builder.Connect(measured, feedforward.get_input_port_estimated_state())
+        gravity = feedforward.get_output_port_generalized_force()
+        if inertia_scale != 1.0:
+            scale = builder.AddSystem(Gain(inertia_scale, n))
+            builder.Connect(gravity, scale.get_input_port())
+            gravity = scale.get_output_port()
+        total = builder.AddSystem(Adder(2, n))
+        builder.Connect(torque, total.get_input_port(0))
+        builder.Connect(gravity, total.get_input_port(1))
+        torque = total.get_output_port()
     hold = None
     if control_period_s > 0:
         hold = builder.AddSystem(ZeroOrderHold(control_period_s, n))
@@ -197,7 +225,8 @@ def add_tracking_loop(
 
     loop = TrackingLoop(plant=plant, trajectory=trajectory, controller=controller,
                         saturation=saturation, inertia_shaping=shaping, friction=friction,
-                        sensors=list(sensors), torque_hold=hold, broken_at=break_at)
+                        sensors=list(sensors), torque_hold=hold, broken_at=break_at,
+                        gravity_feedforward=feedforward)
     if log_period_s is not None:
         ports = {
             "state": state,

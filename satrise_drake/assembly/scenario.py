@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
-from satrise_drake.assembly.arm import model_facts, model_joint_count, models_dir
+from satrise_drake.assembly.arm import ModelOptions, load_arm, model_facts, models_dir
 from satrise_drake.assembly.limits import LIMITS, check_duration
 from satrise_drake.assembly.registry import (
     controller_names,
@@ -30,11 +30,16 @@ from satrise_drake.assembly.registry import (
     sensor_names,
     sensor_spec,
 )
+from satrise_drake.assembly.waypoints import read_waypoints
 from satrise_drake.assembly.yaml_files import describe, load_typed, read_yaml_file
 from satrise_drake.systems.disturbance import disturbance_arrays
 from satrise_drake.systems.friction import FrictionParams
 from satrise_drake.systems.per_joint import positive_limits
-from satrise_drake.systems.trajectory import DesiredTrajectory, TrajectoryParams
+from satrise_drake.systems.trajectory import (
+    DesiredTrajectory,
+    TrajectoryParams,
+    first_limit_crossed,
+)
 
 DEFAULT_SCENARIO = "paper-experiment"
 # A payload is a point on its link: farther than this from the link's frame it is not.
@@ -132,6 +137,8 @@ class Scenario:
     # The simulated arm (URDF; relative paths are looked up next to the scenario file, then
     # in the shipped models folder).
     model: str = "two_link_arm.urdf"
+    # How the model (and the controller's) is loaded: packages, base weld, locked joints...
+    model_options: ModelOptions = field(default_factory=ModelOptions)
     # The controller's model for M_hat(q) (footnote 9); empty means the simulated arm.
     controller_model: str = ""
     # Simulated time [s].
@@ -142,11 +149,21 @@ class Scenario:
     initial_position_deg: list[float] = field(default_factory=list)
     # q'(0) per joint [deg/s]; empty: at rest.
     initial_velocity_deg_s: list[float] = field(default_factory=list)
-    # Desired trajectory (section VI's form; the default is the paper's, for two joints).
+    # Desired trajectory (section VI's form or waypoints; the default is the paper's, for
+    # two joints).
     trajectory: TrajectoryParams = field(default_factory=TrajectoryParams)
-    # Torque limits |tau_i| <= torque_limits_nm[i] [N m] (Drake Saturation); the default is
-    # the paper's, for two joints.
-    torque_limits_nm: list[float] = field(default_factory=lambda: [60.0, 15.0])
+    # The trajectory's home is the initial position (the shape starts from the arm's pose).
+    trajectory_from_initial_position: bool = False
+    # A CSV or YAML file of waypoints (``assembly.waypoints``); when given, its times and
+    # positions replace the trajectory's (relative: beside the scenario file).
+    waypoints_file: str = ""
+    # Torque limits |tau_i| <= torque_limits_nm[i] [N m] (Drake Saturation); empty: the
+    # model's actuator effort limits (the description's <limit effort>).
+    torque_limits_nm: list[float] = field(default_factory=list)
+    # Gravity feedforward from the controller's model, tau = M_hat(q) u + g_hat(q) for the
+    # acceleration-level law and tau = u + g_hat(q) for a torque controller (every
+    # controller alike); the simulated arm keeps the gravity its description implies.
+    gravity_feedforward: bool = False
     # Joint friction of the simulated arm (the controller does not know it); left out: none.
     friction: FrictionParams = field(default_factory=FrictionParams.none)
     # The controllers' blocks by registered name (each its spec's dataclass); a controller
@@ -179,7 +196,17 @@ class Scenario:
     @property
     def num_joints(self) -> int:
         """The model's degrees of freedom (what every per-joint field must match)."""
-        return model_joint_count(self.model)
+        return self.model_facts().num_joints
+
+    def model_facts(self):
+        """The model's ``ModelFacts`` (joints, limits), read once per file version."""
+        return model_facts(self.model, self.model_options)
+
+    def load_arm(self, builder=None, *, controller: bool = False, gravity: bool = True):
+        """The simulated arm (or, ``controller``, the controller's model) as a finalized
+        ``MultibodyPlant`` (``assembly.arm.load_arm`` with the scenario's options)."""
+        model = self.controller_model if controller and self.controller_model else self.model
+        return load_arm(model, builder, self.model_options, gravity=gravity)
 
     @property
     def actuator_limits_nm(self) -> np.ndarray:
@@ -247,10 +274,14 @@ def load_scenario(name_or_file: str = DEFAULT_SCENARIO) -> "Scenario":
                          f"{type(raw).__name__}")
     scenario = _merged(Scenario(), raw)
     folder = os.path.dirname(path)
-    for attr in ("model", "controller_model"):
+    for attr in ("model", "controller_model", "waypoints_file"):
         value = getattr(scenario, attr)
         if value and not os.path.isabs(value) and os.path.isfile(os.path.join(folder, value)):
             setattr(scenario, attr, os.path.join(folder, value))
+    packages = scenario.model_options.packages
+    for name, place in packages.items():
+        if not os.path.isabs(place):
+            packages[name] = os.path.normpath(os.path.join(folder, place))
     return validate_scenario(scenario)
 
 
@@ -358,16 +389,27 @@ def validate_scenario(scenario: Scenario) -> "Scenario":
     if not isinstance(scenario, Scenario):
         raise ValueError(f"a scenario must be a Scenario; got {type(scenario).__name__}")
     s = copy.deepcopy(scenario)
-    facts = _delegated("model", model_facts, s.model)
+    facts = _delegated("model", s.model_facts)
     n = facts.num_joints
+    if s.waypoints_file:
+        times, positions = _delegated("waypoints_file", read_waypoints, s.waypoints_file)
+        s.trajectory.waypoint_times_s, s.trajectory.waypoint_positions_deg = times, positions
+    if s.trajectory_from_initial_position:
+        if not s.initial_position_deg:
+            raise ValueError("scenario 'trajectory_from_initial_position' needs "
+                             "'initial_position_deg' (the pose the trajectory starts from)")
+        s.trajectory.home_deg = [float(v) for v in s.initial_position_deg]
     _delegated("trajectory", s.trajectory.arrays, n)
+    trajectory = DesiredTrajectory(s.trajectory)
     if not s.initial_position_deg:
-        s.initial_position_deg = np.degrees(
-            DesiredTrajectory(s.trajectory).state(0.0)[:n]).tolist()
+        s.initial_position_deg = np.degrees(trajectory.state(0.0)[:n]).tolist()
     if not s.initial_velocity_deg_s:
         s.initial_velocity_deg_s = [0.0] * n
     _finite_vector("initial_position_deg", s.initial_position_deg, n, LIMITS.max_angle_deg)
     _finite_vector("initial_velocity_deg_s", s.initial_velocity_deg_s, n, LIMITS.max_rate_deg_s)
+    _check_initial_position(s.initial_position_deg, facts)
+    if not s.torque_limits_nm:
+        s.torque_limits_nm = _effort_limits(facts, s.model)
     positive_limits("scenario 'torque_limits_nm'", s.torque_limits_nm, n)
     s.friction = _delegated("friction", s.friction.for_joints, n)
     _scalar("duration_s", s.duration_s, positive=True)
@@ -409,7 +451,34 @@ def validate_scenario(scenario: Scenario) -> "Scenario":
         _check_block(f"sensors.{name}", block, spec.config_type)
         _delegated(f"sensors.{name}", block.validate, n, period)
     _check_simulation(s.simulation, s.duration_s, s.steady_state_from_s)
+    crossed = first_limit_crossed(trajectory, s.duration_s, facts.position_lower,
+                                  facts.position_upper, facts.velocity_limit,
+                                  names=facts.joint_names)
+    if crossed:
+        raise ValueError(f"scenario 'trajectory' leaves the model's joint limits: {crossed} "
+                         "(move the trajectory: its home_deg, offsets, amplitudes or waypoints)")
     return s
+
+
+def _effort_limits(facts, model: str) -> list[float]:
+    """The model's actuator effort limits, one per joint; one line naming the first joint
+    without one."""
+    for name, limit in zip(facts.joint_names, facts.effort_limit):
+        if not math.isfinite(limit):
+            raise ValueError(f"scenario 'torque_limits_nm': the model {os.path.basename(model)!r} "
+                             f"gives joint {name!r} no effort limit; set torque_limits_nm (one "
+                             "per joint, N m)")
+    return [float(limit) for limit in facts.effort_limit]
+
+
+def _check_initial_position(position_deg, facts) -> None:
+    q = np.radians(np.asarray(position_deg, dtype=float))
+    for i, name in enumerate(facts.joint_names):
+        lower, upper = facts.position_lower[i], facts.position_upper[i]
+        if not lower <= q[i] <= upper:
+            raise ValueError(f"scenario 'initial_position_deg': joint {name!r} starts at "
+                             f"{np.degrees(q[i]):.4g} deg, outside its limits "
+                             f"[{np.degrees(lower):.4g}, {np.degrees(upper):.4g}] deg")
 
 
 def _check_simulation(sim: SimulationConfig, duration_s: float,

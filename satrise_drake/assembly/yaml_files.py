@@ -109,6 +109,17 @@ def check_fields(schema, raw, prefix: str = "", kind: str = "scenario") -> None:
         elif hint is dict or origin is dict:
             if not isinstance(value, dict):
                 raise ValueError(f"{kind} field {name!r} must be a mapping; got {describe(value)}")
+            _, value_type = typing.get_args(hint) or (str, object)
+            for key, item in value.items():
+                if not isinstance(key, str):
+                    raise ValueError(f"{kind} field {name!r} must map names; got the key "
+                                     f"{describe(key)}")
+                if value_type is float and not _is_number(item):
+                    raise ValueError(f"{kind} field '{name}.{key}' must be a number; got "
+                                     f"{describe(item)}")
+                if value_type is str and not isinstance(item, str):
+                    raise ValueError(f"{kind} field '{name}.{key}' must be a string; got "
+                                     f"{describe(item)}")
         elif hint is float and not _is_number(value):
             raise ValueError(f"{kind} field {name!r} must be a number; got {describe(value)}")
         elif hint is int and (not _is_number(value) or value != int(value)):

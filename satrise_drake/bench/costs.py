@@ -11,7 +11,6 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Saturation
 
-from satrise_drake.assembly.arm import load_arm
 from satrise_drake.assembly.experiment import build_experiment, make_controller
 from satrise_drake.assembly.scenario import Scenario
 from satrise_drake.systems.friction import JointFriction
@@ -46,7 +45,7 @@ def loop_derivative_cost_us(scenario: Scenario, *, samples: int = 2000) -> dict:
     fixed; the loop evaluates everything that feeds them (trajectory, law, inertia shaping,
     saturation, friction)."""
     rng = np.random.default_rng(0)
-    plant = load_arm(scenario.model)
+    plant = scenario.load_arm()
     n = plant.num_velocities()
     plant_context = plant.CreateDefaultContext()
     plant.get_actuation_input_port().FixValue(plant_context, rng.uniform(-5, 5, n))
@@ -87,7 +86,7 @@ def _loop_step(scenario: Scenario, *, law=True, friction=True, trajectory=True, 
     parts not wanted replaced by constant C++ sources: what each part costs is the
     difference (``loop_breakdown_us``)."""
     builder = DiagramBuilder()
-    plant = load_arm(scenario.model, builder)
+    plant = scenario.load_arm(builder)
     n = plant.num_velocities()
     state = plant.get_state_output_port()
     desired = (builder.AddSystem(DesiredTrajectory(scenario.trajectory)).get_output_port(0)

@@ -18,8 +18,8 @@ import threading
 from satrise_drake.cli.prog import PROG
 
 # The command modules, in the order of the help text.
-COMMANDS = ("simulate", "compare", "robustness", "margins", "sweep", "tune", "region", "urdf",
-            "screenshot", "scenarios")
+COMMANDS = ("simulate", "compare", "robustness", "margins", "design", "sweep", "tune", "region",
+            "urdf", "screenshot", "scenarios")
 
 
 def _terminate(signum, frame):

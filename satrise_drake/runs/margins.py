@@ -217,9 +217,11 @@ def closed_loop_stable(model: LinearModel) -> bool:
 
 
 def operating_times(scenario: Scenario, points: int) -> list[float]:
-    """``points`` times over one period of the desired trajectory (its slowest joint's),
-    from the steady state's start, within the run; multiples of the control period."""
-    frequencies = [w for w in scenario.trajectory.frequency_rad_s if w > 0]
+    """``points`` times over one period of the desired trajectory (its slowest joint's; a
+    waypoint trajectory: the rest of the run), from the steady state's start, within the
+    run; multiples of the control period."""
+    frequencies = ([] if scenario.trajectory.uses_waypoints
+                   else [w for w in scenario.trajectory.frequency_rad_s if w > 0])
     start = scenario.steady_state_from_s
     span = 2 * math.pi / min(frequencies) if frequencies else scenario.duration_s - start
     span = min(span, scenario.duration_s - start)

@@ -32,6 +32,12 @@ class Summary:
     real_time_factor: float
     # False if any recorded signal or state went non-finite (the run then stopped early).
     all_finite: bool
+    # Largest |u| over the run (the controller's output: an acceleration for the saturated
+    # RISE law, bounded by gamma1; a torque for the baselines).
+    max_abs_control: list[float] = field(default_factory=list)
+    # Each joint limit of the model the arm crossed (position or speed), one line each with
+    # the first time and the extreme value; empty: none.
+    limits_crossed: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict:
         """Plain data for JSON; a figure that could not be formed (NaN, e.g. the steady-state

@@ -235,6 +235,8 @@ def _collect(experiment: Experiment, scenario: Scenario, simulator: Simulator, d
         wall_time_s=wall,
         real_time_factor=end_time / wall if wall > 0 else math.inf,
         all_finite=bool(all_finite),
+        max_abs_control=_floats(np.max(np.abs(arrays["u"]), axis=0)),
+        limits_crossed=limits_crossed(t, arrays["q"], arrays["qdot"], scenario.model_facts()),
     )
     stats = {
         "requested_duration_s": duration,
@@ -245,6 +247,28 @@ def _collect(experiment: Experiment, scenario: Scenario, simulator: Simulator, d
         "largest_step_s": integrator.get_largest_step_size_taken(),
     }
     return Run(summary=summary, t=t, arrays=arrays, stats=stats, failure=failure)
+
+
+def limits_crossed(t: np.ndarray, q: np.ndarray, qdot: np.ndarray, facts) -> list[str]:
+    """One line per joint limit of the model (``ModelFacts``) that the recorded ``q`` [rad]
+    or ``qdot`` [rad/s] crossed: the joint, the limit, when first and the extreme value."""
+    lines = []
+    for i, name in enumerate(facts.joint_names):
+        for values, limit, side, unit in (
+                (q[:, i], facts.position_lower[i], "below", "deg"),
+                (q[:, i], facts.position_upper[i], "above", "deg"),
+                (np.abs(qdot[:, i]), facts.velocity_limit[i], "above", "deg/s")):
+            if not math.isfinite(limit):
+                continue
+            crossed = values < limit if side == "below" else values > limit
+            if np.any(crossed):
+                first = int(np.argmax(crossed))
+                extreme = values.min() if side == "below" else values.max()
+                what = "position" if unit == "deg" else "speed"
+                lines.append(f"joint {name!r}: {what} {side} its limit "
+                             f"{math.degrees(limit):.4g} {unit} from t = {t[first]:.3f} s "
+                             f"(extreme {math.degrees(extreme):.4g} {unit})")
+    return lines
 
 
 def _floats(values) -> list[float]:

@@ -1,0 +1,134 @@
+"""Writing a gain design: ``gains.yaml`` (what ``simulate --gains`` takes), ``design.md``
+and ``design.json``."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from satrise_drake.assembly.registry import DEFAULT_CONTROLLER
+from satrise_drake.outputs.files import atomic_output_dir
+
+
+def _plain(value):
+    """Dataclasses, arrays and numpy numbers as plain data; a non-finite float as None."""
+    if dataclasses.is_dataclass(value):
+        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [_plain(v) for v in value]
+    if isinstance(value, (np.floating, float)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+def gains_yaml(result) -> str:
+    """The gains file's text: the saturated RISE gains and the baselines' fair blocks."""
+    from pydrake.common.yaml import yaml_dump
+
+    document = {DEFAULT_CONTROLLER: {"gains": _plain(result.gains)}}
+    document.update({name: _plain(block) for name, block in result.fair.items()})
+    header = (f"# satrise-drake design --scenario {result.scenario.name}: saturated RISE gains "
+              f"for a phase margin of {result.settings.phase_margin_deg:g} deg within the "
+              "torque limits,\n# the baselines' from their fair rules (see design.md).\n")
+    return header + yaml_dump(document)
+
+
+def design_document(result) -> dict:
+    """``design.json``: everything ``design.md`` shows, as data."""
+    return {
+        "scenario": result.scenario.name,
+        "settings": _plain(result.settings),
+        "gains": _plain(result.gains),
+        "joints": _plain(result.joints),
+        "torque_limits_nm": _plain(result.torque_limits_nm),
+        "torque_bound_nm": _plain(result.torque_bound_nm),
+        "mass_abs_max": _plain(result.budget.mass_abs_max),
+        "gravity_abs_max_nm": _plain(result.budget.gravity_abs_max),
+        "zeta_nd1": _plain(result.nd.zeta_nd1),
+        "zeta_nd2": _plain(result.nd.zeta_nd2),
+        "conditions_hold": result.conditions.all_hold if result.conditions else None,
+        "diagram_phase_margin_deg": _plain(result.diagram_phase_margin_deg),
+        "fair": _plain(result.fair),
+        "unmet": list(result.unmet),
+        "notes": list(result.notes),
+        "paper": _plain(result.paper),
+    }
+
+
+def _cells(values, digits: str = ".4g") -> list[str]:
+    return [("inf" if not math.isfinite(v) else format(v, digits)) for v in values]
+
+
+def design_markdown(result) -> str:
+    g, n = result.gains, len(result.joints)
+    head = "| | " + " | ".join(f"joint {i + 1}" for i in range(n)) + " |"
+    rule = "|---|" + "---|" * n
+    rows = [
+        ("gamma1 [rad/s^2]", g.gamma1), ("alpha1", g.alpha1), ("alpha2", g.alpha2),
+        ("alpha3", g.alpha3), ("gamma2", g.gamma2), ("beta", g.beta),
+        ("crossover of the linear loop [rad/s]", [j.crossover_rad_s for j in result.joints]),
+        ("its phase margin [deg]", [j.phase_margin_deg for j in result.joints]),
+    ]
+    if result.diagram_phase_margin_deg is not None:
+        rows.append(("the diagram's worst phase margin [deg]", result.diagram_phase_margin_deg))
+    rows += [
+        ("torque bound sum_j max abs(M_hat_ij) gamma1_j + max abs(g_hat_i) [N m]",
+         result.torque_bound_nm),
+        ("torque limit [N m]", result.torque_limits_nm),
+        ("max abs(g_hat_i) over the range [N m]", result.budget.gravity_abs_max),
+        ("zeta_Nd1, the bound (18) on N_d [rad/s^3]", result.nd.zeta_nd1),
+        ("zeta_Nd2, the bound (18) on N_d' [rad/s^4]", result.nd.zeta_nd2),
+    ]
+    lines = [f"# Gains designed for `{result.scenario.name}`", "",
+             (f"Phase margin asked: {result.settings.phase_margin_deg:g} deg per joint "
+              f"({'with' if result.settings.conditions else 'without'} the conditions (24) on "
+              f"alpha3 and gamma2); torque reserve {100 * result.settings.torque_reserve:g} %; "
+              f"gravity feedforward {'on' if result.scenario.gravity_feedforward else 'off'}. "
+              "`gains.yaml` holds the gains (`simulate --gains`, `compare --gains`)."), "",
+             head, rule]
+    lines += [f"| {label} | " + " | ".join(_cells(values)) + " |" for label, values in rows]
+    lines.append("")
+    if result.conditions is not None:
+        lines += ["## The sufficient conditions (24)", "", "```",
+                  result.conditions.to_text(), "```", ""]
+    if result.notes:
+        lines += ["## Choices", ""] + [f"- {line}" for line in result.notes] + [""]
+    lines += ["## Not guaranteed", ""] + [f"- {line}" for line in result.unmet] + [""]
+    if result.fair:
+        lines += ["## The baselines' fair gains", "",
+                  ", ".join(f"`{name}`" for name in result.fair)
+                  + ": each spec's fair rule on the proposal (in `gains.yaml`).", ""]
+    if result.paper:
+        keys = ["alpha1", "alpha2", "alpha3", "gamma1", "gamma2", "beta", "torque_bound_nm",
+                "crossover_rad_s", "phase_margin_deg"]
+        lines += ["## Against the paper's gains", "",
+                  ("The paper chose gamma1 = tau_max / max abs(M) (52 and 13 rad/s^2 under 60 "
+                   "and 15 N m); the proposal spends each joint's own budget. The linear "
+                   "loop's crossover and phase margin are those of the closed form "
+                   "(`systems.gain_design.return_ratio`)."), "",
+                  "| gains | joint | " + " | ".join(keys) + " |",
+                  "|---|---|" + "---|" * len(keys)]
+        for row in result.paper:
+            lines.append(f"| {row['gains']} | {row['joint']} | "
+                         + " | ".join(_cells([row[k] for k in keys])) + " |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def write_design(result, out_dir: str) -> Path:
+    """``gains.yaml``, ``design.json`` and ``design.md`` (last) as one folder; returns the
+    path of ``gains.yaml``."""
+    with atomic_output_dir(out_dir, final_file="design.md") as staging:
+        folder = Path(staging)
+        (folder / "gains.yaml").write_text(gains_yaml(result))
+        (folder / "design.json").write_text(json.dumps(design_document(result), indent=2))
+        (folder / "design.md").write_text(design_markdown(result))
+    return Path(out_dir) / "gains.yaml"

@@ -1,0 +1,278 @@
+"""design(scenario) -> GainDesign: saturated RISE gains proposed for an arm from its model.
+
+1. ``gamma1`` from the torque budget (``assembly.torque_budget``): the largest bound on the
+   law's acceleration (11) for which ``sum_j max_q |M_hat_ij(q)| gamma1_j + max_q
+   |g_hat_i(q)|`` (footnote 9, with the gravity feedforward) stays within the actuators'
+   limits over the trajectory's range, a reserve kept.
+2. ``alpha1``, ``alpha2``, ``alpha3``, ``gamma2`` per joint from its linearised loop
+   (``systems.gain_design``): the widest loop with the phase margin asked (less the phase of
+   a sampled loop's delay) whose ``alpha3`` and ``gamma2`` meet (24), or a bandwidth per joint.
+3. ``beta`` from (24), ``beta gamma1 > zeta_Nd1 + zeta_Nd2 / alpha3``, with the bounds (18)
+   taken along the desired trajectory from the model and its friction
+   (``assembly.disturbance_bounds``), times ``BETA_FACTOR``.
+4. Checks: the sufficient conditions (24) (``check_gain_conditions``; the last one,
+   ``4 lambda gamma_b > rho^2(||w(0)||)``, needs ``rho``, which is not known in closed form, so
+   it is never claimed), and the loop margins of the scenario's own Drake diagram broken at
+   the law's output (``runs.margins``), against the phase margin asked.
+5. The baselines' fair gains from the proposal (each spec's fair rule), so that a gains file
+   runs ``compare`` as it stands.
+
+What could not be guaranteed is listed in ``GainDesign.unmet``; on the paper's arm the
+proposal is set beside the paper's gains (``GainDesign.paper``).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from satrise_drake.assembly.disturbance_bounds import NdBounds, nd_bounds
+from satrise_drake.assembly.experiment import applicable_controllers
+from satrise_drake.assembly.registry import DEFAULT_CONTROLLER, controller_spec
+from satrise_drake.assembly.scenario import Scenario, validate_scenario
+from satrise_drake.assembly.torque_budget import (
+    TorqueBudget,
+    configuration_range,
+    propose_gamma1,
+    torque_budget,
+)
+from satrise_drake.systems.gain_conditions import GainConditionReport, check_gain_conditions
+from satrise_drake.systems.gain_design import JointDesign, design_joint, return_ratio
+from satrise_drake.systems.gains import SaturatedRiseGains
+
+# beta over its least value of (24).
+BETA_FACTOR = 1.25
+# The paper's arm (its gains are the paper's; a proposal for it is compared with them).
+PAPER_MODEL = "two_link_arm.urdf"
+
+
+@dataclass
+class DesignSettings:
+    """What ``design`` aims for."""
+
+    # The phase margin each joint's linear loop should have [deg].
+    phase_margin_deg: float = 25.0
+    # Per joint, the crossover wanted instead [rad/s]; empty: the widest loop with the phase
+    # margin.
+    bandwidth_rad_s: list[float] = field(default_factory=list)
+    # Meet (24)'s conditions on alpha3 and gamma2 (a narrower loop where they bind).
+    conditions: bool = True
+    # No joint's loop crosses over above this [rad/s]: a tenth of a 1 kHz loop's rate (its
+    # 1.5 ms of delay then costs 9 deg), and a light wrist's gamma1 would otherwise make a
+    # loop as fast as its bound allows (and a stiff simulation).
+    max_crossover_rad_s: float = 100.0
+    # The fraction of each actuator limit kept out of the torque budget.
+    torque_reserve: float = 0.05
+    # Operating points of the diagram's margins check (0: no check).
+    margin_points: int = 3
+
+    def validate(self, n: int) -> DesignSettings:
+        if not (0 < self.phase_margin_deg < 80):
+            raise ValueError(f"the phase margin must be within (0, 80) deg; got "
+                             f"{self.phase_margin_deg}")
+        if self.bandwidth_rad_s and (len(self.bandwidth_rad_s) != n or not all(
+                math.isfinite(w) and w > 0 for w in self.bandwidth_rad_s)):
+            raise ValueError(f"the bandwidths must be {n} positive numbers (one per joint); got "
+                             f"{self.bandwidth_rad_s}")
+        if not (math.isfinite(self.max_crossover_rad_s) and self.max_crossover_rad_s > 0):
+            raise ValueError(f"the largest crossover must be positive; got "
+                             f"{self.max_crossover_rad_s}")
+        if not 0 <= self.torque_reserve < 1:
+            raise ValueError(f"the torque reserve must be within [0, 1); got "
+                             f"{self.torque_reserve}")
+        if not (isinstance(self.margin_points, int) and 0 <= self.margin_points <= 100):
+            raise ValueError(f"the margin points must be a whole number from 0 to 100; got "
+                             f"{self.margin_points}")
+        return self
+
+
+@dataclass
+class GainDesign:
+    """A proposal and its checks (see the module docstring)."""
+
+    scenario: Scenario  # with the proposed gains
+    settings: DesignSettings
+    gains: SaturatedRiseGains
+    joints: list[JointDesign]
+    budget: TorqueBudget
+    torque_limits_nm: np.ndarray
+    # The torque the loop can command at most, sum_j max|M_hat_ij| gamma1_j + max|g_hat_i|.
+    torque_bound_nm: np.ndarray
+    nd: NdBounds
+    conditions: GainConditionReport | None
+    # The diagram's worst phase margin per joint over the operating points (None: not run).
+    diagram_phase_margin_deg: list[float] | None
+    # The baselines' blocks from their fair rules.
+    fair: dict[str, object]
+    # What the proposal does not guarantee, one line each.
+    unmet: list[str]
+    # On the paper's arm: rows comparing the proposal with the paper's gains.
+    paper: list[dict] | None = None
+    # What the design chose that a reader should know (a gamma1 below its budget).
+    notes: list[str] = field(default_factory=list)
+
+    def gains_document(self) -> dict:
+        """The gains file: controller name -> block (``simulate --gains``)."""
+        block = copy.deepcopy(self.scenario.controllers[DEFAULT_CONTROLLER])
+        return {DEFAULT_CONTROLLER: block, **self.fair}
+
+
+def design(scenario: Scenario, settings: DesignSettings | None = None, *,
+           progress=None) -> GainDesign:
+    """Proposes saturated RISE gains for ``scenario``'s arm (see the module docstring).
+
+    Raises:
+        ValueError: one line: bad settings, or an arm whose gravity leaves no torque.
+    """
+    s = validate_scenario(scenario)
+    n = s.num_joints
+    settings = copy.deepcopy(settings or DesignSettings()).validate(n)
+    limits = np.asarray(s.torque_limits_nm, dtype=float)
+    budget = torque_budget(s, configuration_range(s).points)
+    gamma1 = propose_gamma1(budget, limits, reserve=settings.torque_reserve)
+    # A sampled loop: the hold and the computation cost about 1.5 periods of delay.
+    delay = 1.5 * s.control_period_s
+    joints = [design_joint(float(g1), phase_margin_deg=settings.phase_margin_deg,
+                           bandwidth_rad_s=(settings.bandwidth_rad_s[i]
+                                            if settings.bandwidth_rad_s else None),
+                           delay_s=delay, conditions=settings.conditions,
+                           max_crossover_rad_s=settings.max_crossover_rad_s)
+              for i, g1 in enumerate(gamma1)]
+    notes = [f"joint {i + 1}: gamma1 {g1:.4g} rad/s^2 of the budget's {budget_g1:.4g}, so that "
+             f"its loop, at most {settings.max_crossover_rad_s:g} rad/s fast, meets (24)"
+             for i, (g1, budget_g1) in enumerate(zip((j.gamma1 for j in joints), gamma1))
+             if g1 < 0.99 * budget_g1]
+    gamma1 = np.array([j.gamma1 for j in joints])
+    trial = SaturatedRiseGains(
+        alpha1=[j.alpha1 for j in joints], alpha2=[j.alpha2 for j in joints],
+        alpha3=[j.alpha3 for j in joints], gamma1=[j.gamma1 for j in joints],
+        gamma2=[j.gamma2 for j in joints], beta=[1.0] * n)
+    bounds = nd_bounds(s)
+    unmet = list(bounds.reasons)
+    if np.all(np.isfinite(bounds.zeta_nd1)):
+        need = bounds.zeta_nd1 + np.where(np.isfinite(bounds.zeta_nd2), bounds.zeta_nd2, 0.0) \
+            / np.asarray(trial.alpha3)
+        beta = BETA_FACTOR * need / gamma1
+    else:
+        beta = np.full(n, 1.0)
+        unmet.append("beta: no bound on N_d, so (24)'s condition on beta cannot be met; "
+                     "beta = 1 is a guess")
+    gains = _rounded(SaturatedRiseGains(
+        alpha1=trial.alpha1, alpha2=trial.alpha2, alpha3=trial.alpha3, gamma1=trial.gamma1,
+        gamma2=trial.gamma2, beta=[float(b) for b in beta]))
+    proposed = copy.deepcopy(s)
+    block = copy.deepcopy(proposed.controllers.get(DEFAULT_CONTROLLER)) \
+        or controller_spec(DEFAULT_CONTROLLER).config_type()
+    block.gains = gains
+    proposed.controllers = {DEFAULT_CONTROLLER: block}
+    proposed = validate_scenario(proposed)
+    bound = budget.bound(gains.gamma1)
+    for i, (b, limit) in enumerate(zip(bound, limits)):
+        if b > limit:
+            unmet.append(f"joint {i + 1}: the torque bound {b:.4g} N m exceeds the limit "
+                         f"{limit:.4g} N m")
+    if not s.gravity_feedforward and np.any(budget.gravity_acceleration_max > 0.01 * gamma1):
+        worst = int(np.argmax(budget.gravity_acceleration_max / gamma1))
+        unmet.append(f"without gravity feedforward the law itself must hold the arm: gravity "
+                     f"asks up to {budget.gravity_acceleration_max[worst]:.3g} rad/s^2 of joint "
+                     f"{worst + 1}'s gamma1 = {gamma1[worst]:.3g} (set gravity_feedforward)")
+    if s.controller_inertia_scale != 1.0 or s.controller_model:
+        unmet.append("the controller's model differs from the arm: (24) and the torque bound "
+                     "are those of the controller's model")
+    zetas = [j.zeta for j in joints]
+    conditions = None
+    if all(z is not None for z in zetas) and np.all(np.isfinite(bounds.zeta_nd1)):
+        conditions = check_gain_conditions(
+            gains, zeta=zetas, zeta_nd1=bounds.zeta_nd1,
+            zeta_nd2=np.where(np.isfinite(bounds.zeta_nd2), bounds.zeta_nd2, 0.0))
+        unmet += [f"(24) {name} fails" for name in conditions.failed()]
+        if not np.all(np.isfinite(bounds.zeta_nd2)):
+            unmet.append("(24) beta holds without the N_d' term (it has no bound)")
+    else:
+        missing = [str(i + 1) for i, z in enumerate(zetas) if z is None]
+        if missing:
+            unmet.append(f"(24): no zeta meets the conditions on alpha3 and gamma2 of joint "
+                         f"{', '.join(missing)} at this bandwidth")
+    unmet.append("(24)'s last condition, 4 lambda gamma_b > rho^2(||w(0)||), needs rho, which "
+                 "is not known in closed form: the region of attraction is not claimed")
+    for i, joint in enumerate(joints):
+        if joint.phase_margin_deg < settings.phase_margin_deg - 0.5:
+            unmet.append(f"joint {i + 1}: the linear loop's phase margin is "
+                         f"{joint.phase_margin_deg:.1f} deg, below the {settings.phase_margin_deg:g}"
+                         " asked (with (24)'s conditions; without them it reaches more)")
+    diagram_pm = None
+    if settings.margin_points:
+        from satrise_drake.runs.margins import scenario_margins
+
+        result = scenario_margins(proposed, DEFAULT_CONTROLLER, break_at="control",
+                                  points=settings.margin_points, counterpart=False,
+                                  progress=progress)
+        diagram_pm = [row["phase_margin_deg"]["worst"] for row in result.summary()]
+        for i, pm in enumerate(diagram_pm):
+            if pm < settings.phase_margin_deg - 2.0:
+                unmet.append(f"joint {i + 1}: the diagram's worst phase margin is {pm:.1f} deg "
+                             f"(the linear design's {joints[i].phase_margin_deg:.1f})")
+    fair = {}
+    for name in applicable_controllers(proposed)[0]:
+        spec = controller_spec(name)
+        if name != DEFAULT_CONTROLLER and spec.fair_config is not None:
+            fair[name] = spec.fair_config(proposed)
+    paper = _paper_rows(s, gains, budget) if _is_paper_arm(s) else None
+    return GainDesign(scenario=proposed, settings=settings, gains=gains, joints=joints,
+                      budget=budget, torque_limits_nm=limits, torque_bound_nm=bound, nd=bounds,
+                      conditions=conditions, diagram_phase_margin_deg=diagram_pm, fair=fair,
+                      unmet=unmet, paper=paper, notes=notes)
+
+
+def _rounded(gains: SaturatedRiseGains) -> SaturatedRiseGains:
+    """Four significant digits (what a gains file shows is what runs); gamma1 rounded down,
+    so the torque bound still holds."""
+    def four(values, down=False):
+        out = []
+        for v in values:
+            digits = 3 - math.floor(math.log10(abs(v))) if v else 0
+            scale = 10.0 ** digits
+            out.append(float((math.floor(v * scale) if down else round(v * scale)) / scale))
+        return out
+    return SaturatedRiseGains(alpha1=four(gains.alpha1), alpha2=four(gains.alpha2),
+                              alpha3=four(gains.alpha3), gamma1=four(gains.gamma1, down=True),
+                              gamma2=four(gains.gamma2), beta=four(gains.beta))
+
+
+def _is_paper_arm(scenario: Scenario) -> bool:
+    import os
+
+    return os.path.basename(scenario.model) == PAPER_MODEL and scenario.num_joints == 2
+
+
+def _paper_rows(scenario: Scenario, gains: SaturatedRiseGains, budget: TorqueBudget) -> list:
+    """Per joint, the paper's gains and the proposal's, with the torque bound and the linear
+    loop's crossover and phase margin of each."""
+    paper = SaturatedRiseGains()
+    rows = []
+    for label, g in (("paper (section VI)", paper), ("proposed", gains)):
+        bound = budget.bound(g.gamma1)
+        for i in range(2):
+            crossover, margin = _linear_margin(g, i)
+            rows.append({"gains": label, "joint": i + 1, "alpha1": g.alpha1[i],
+                         "alpha2": g.alpha2[i], "alpha3": g.alpha3[i], "gamma1": g.gamma1[i],
+                         "gamma2": g.gamma2[i], "beta": g.beta[i],
+                         "torque_bound_nm": float(bound[i]), "crossover_rad_s": crossover,
+                         "phase_margin_deg": margin})
+    return rows
+
+
+def _linear_margin(gains: SaturatedRiseGains, i: int) -> tuple[float, float]:
+    """Crossover and phase margin of joint ``i``'s ``return_ratio`` (on a fine grid)."""
+    omega = np.geomspace(0.1, 1e4, 20000)
+    values = return_ratio(1j * omega, gains.alpha1[i], gains.alpha2[i], gains.alpha3[i],
+                          gains.gamma1[i], gains.gamma2[i])
+    crossings = np.flatnonzero(np.diff(np.sign(np.abs(values) - 1.0)))
+    if not crossings.size:
+        return math.nan, math.inf
+    k = crossings[0]
+    margin = 180.0 + math.degrees(np.angle(values[k]))
+    return float(omega[k]), float(margin - 360.0 if margin > 180.0 else margin)

@@ -1,0 +1,202 @@
+"""Saturated RISE gains for one joint from its acceleration bound ``gamma1`` and a phase
+margin (or a bandwidth), by the law's loop linearised at ``e = 0``.
+
+Near ``e1 = e2 = 0``, ``v = 0`` and without the sign term, eqs. (6), (8), (11), (12) with
+``tau = M u`` make each joint's loop, broken at ``u`` (``e1'' = -u``; the states of
+``linearized_error_poles``), the return ratio::
+
+    L(s) = gamma1 k ((s + alpha1)(s + gamma2) + 1) / (s^3 (s + gamma1 + gamma2)),
+    k = alpha2 + alpha3 + gamma2 - alpha1.
+
+A triple integrator with two zeros and a pole: its phase at a crossover ``w`` is ``-270 deg +
+atan(w / alpha1) + atan(w / gamma2) - atan(w / (gamma1 + gamma2))`` (nearly), so the phase
+margin comes from the lead of the pair ``gamma2``, ``gamma1 + gamma2``, largest at ``w =
+sqrt(gamma2 (gamma1 + gamma2))``, less the lag of the zero at ``alpha1``. ``gamma1`` is set by
+the torque budget (``assembly.torque_budget``), so the ratio ``r = gamma2 / gamma1`` trades
+bandwidth (``w = gamma1 sqrt(r (1 + r))``) for phase margin: ``design_joint`` takes the
+crossover there, ``alpha1 = w / ALPHA1_RATIO``, ``k`` for ``|L(j w)| = 1``, and ``r`` for the
+phase margin asked (less the phase a delay costs, ``w * delay``), or from the bandwidth asked.
+
+``k`` fixes only ``alpha2 + alpha3``. The split meets the sufficient conditions (24) where
+it can: ``alpha3 > 1/2 + gamma1^2 zeta^2 / 4`` and ``gamma2 > 1 / zeta^2`` have a ``zeta`` in
+common when ``alpha3 > 1/2 + gamma1^2 / (4 gamma2)``; ``alpha2`` takes ``ALPHA2_SHARE`` of
+the sum (the paper's gains have 15 %) unless ``alpha3`` needs more.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+# The crossover over alpha1: the zero at alpha1 then costs atan(1 / 8) = 7 deg of phase.
+ALPHA1_RATIO = 8.0
+# alpha1 > 1/2 (24), with room.
+ALPHA1_MIN = 0.75
+# alpha2's share of alpha2 + alpha3.
+ALPHA2_SHARE = 0.15
+# The condition on alpha3 (24) is met with this factor over its least value, where it can.
+ALPHA3_FACTOR = 1.2
+
+
+@dataclass(frozen=True)
+class JointDesign:
+    """The linear loop gains of one joint and what they give."""
+
+    alpha1: float
+    alpha2: float
+    alpha3: float
+    gamma1: float
+    gamma2: float
+    crossover_rad_s: float
+    # The phase margin of L at the crossover, less the delay's phase [deg].
+    phase_margin_deg: float
+    # zeta of (28) meeting alpha3's and gamma2's conditions of (24), or None where no zeta
+    # does (alpha3 <= 1/2 + gamma1^2 / (4 gamma2)).
+    zeta: float | None
+
+
+def return_ratio(s, alpha1, alpha2, alpha3, gamma1, gamma2):
+    """``L(s)`` of the module docstring (complex ``s``, array or scalar)."""
+    k = alpha2 + alpha3 + gamma2 - alpha1
+    return gamma1 * k * ((s + alpha1) * (s + gamma2) + 1.0) / (s ** 3 * (s + gamma1 + gamma2))
+
+
+def _loop(gamma1: float, r: float, w: float, delay_s: float) -> tuple:
+    """``(gamma2, alpha1, k, phase margin)`` of the loop with ``gamma2 = r gamma1`` crossing
+    over at ``w``."""
+    gamma2 = r * gamma1
+    alpha1 = max(w / ALPHA1_RATIO, ALPHA1_MIN)
+    s = 1j * w
+    shape = ((s + alpha1) * (s + gamma2) + 1.0) / (s ** 3 * (s + gamma1 + gamma2))
+    k = 1.0 / (gamma1 * abs(shape))
+    margin = 180.0 + math.degrees(np.angle(shape)) - math.degrees(w * delay_s)
+    if margin > 180.0:
+        margin -= 360.0
+    return gamma2, alpha1, k, margin
+
+
+def _least_k(gamma1: float, gamma2: float, alpha1: float) -> float:
+    """The smallest ``k`` whose split meets (24) with room: ``alpha3 = ALPHA3_FACTOR (1/2 +
+    gamma1^2 / (4 gamma2))`` and ``alpha2`` its share."""
+    alpha3 = ALPHA3_FACTOR * (0.5 + gamma1 ** 2 / (4.0 * gamma2))
+    return alpha3 / (1.0 - ALPHA2_SHARE) + gamma2 - alpha1
+
+
+def _crossover(gamma1: float, r: float, delay_s: float, conditions: bool) -> float:
+    """The crossover of the loop with ``r``: where the lead of ``gamma2, gamma1 + gamma2``
+    peaks, or (``conditions``) higher, where ``k`` first meets (24)."""
+    w = gamma1 * math.sqrt(r * (1.0 + r))
+    if not conditions:
+        return w
+    gamma2, alpha1, k, _ = _loop(gamma1, r, w, delay_s)
+    if k >= _least_k(gamma1, gamma2, alpha1):
+        return w
+    low, high = w, w
+    while True:  # k grows with the crossover
+        high *= 2.0
+        gamma2, alpha1, k, _ = _loop(gamma1, r, high, delay_s)
+        if k >= _least_k(gamma1, gamma2, alpha1) or high > 1e6:
+            break
+    for _ in range(60):
+        middle = math.sqrt(low * high)
+        gamma2, alpha1, k, _ = _loop(gamma1, r, middle, delay_s)
+        if k >= _least_k(gamma1, gamma2, alpha1):
+            high = middle
+        else:
+            low = middle
+    return high
+
+
+def _ratio_for(w_over_gamma1: float) -> float:
+    """``r`` with ``sqrt(r (1 + r)) = w / gamma1``."""
+    return (-1.0 + math.sqrt(1.0 + 4.0 * w_over_gamma1 ** 2)) / 2.0
+
+
+# The ratios r = gamma2 / gamma1 searched.
+RATIOS = np.geomspace(0.02, 20.0, 400)
+
+
+def _at_crossover(gamma1: float, w: float, delay_s: float, conditions: bool) -> float:
+    """The ratio ``r`` of the loop crossing at ``w``: of the largest phase margin among those
+    that meet (24)'s conditions on alpha3 and gamma2 (``conditions``), else where the lead
+    of ``gamma2, gamma1 + gamma2`` peaks at ``w``."""
+    if conditions:
+        meeting = []
+        for r in RATIOS:
+            gamma2, alpha1, k, margin = _loop(gamma1, r, w, delay_s)
+            if k >= _least_k(gamma1, gamma2, alpha1):
+                meeting.append((margin, r))
+        if meeting:
+            return max(meeting)[1]
+    return _ratio_for(w / gamma1)
+
+
+def design_joint(gamma1: float, *, phase_margin_deg: float = 25.0,
+                 bandwidth_rad_s: float | None = None, delay_s: float = 0.0,
+                 conditions: bool = True,
+                 max_crossover_rad_s: float = math.inf) -> JointDesign:
+    """The gains of one joint (see the module docstring): for ``phase_margin_deg``, the
+    widest loop that has it and (``conditions``) meets (24)'s conditions on alpha3 and
+    gamma2, or, where none does, the loop of the largest phase margin that meets them; its
+    crossover at most ``max_crossover_rad_s`` (with ``conditions``, by a smaller ``gamma1``,
+    the one returned); for ``bandwidth_rad_s``, the loop crossing over there (its phase
+    margin is then what it is).
+
+    Raises:
+        ValueError: one line, if the inputs are not positive or no loop has a positive
+            phase margin.
+    """
+    if not (math.isfinite(gamma1) and gamma1 > 0):
+        raise ValueError(f"gamma1 must be positive; got {gamma1}")
+    if not (math.isfinite(delay_s) and delay_s >= 0):
+        raise ValueError(f"the delay must be >= 0 s; got {delay_s}")
+    if not max_crossover_rad_s > 0:
+        raise ValueError(f"the largest crossover must be positive; got {max_crossover_rad_s}")
+    if bandwidth_rad_s is not None:
+        if not (math.isfinite(bandwidth_rad_s) and bandwidth_rad_s > 0):
+            raise ValueError(f"the bandwidth must be positive; got {bandwidth_rad_s}")
+        w = bandwidth_rad_s
+        r = _at_crossover(gamma1, w, delay_s, conditions)
+    else:
+        if not (0 < phase_margin_deg < 80):
+            raise ValueError(f"the phase margin must be within (0, 80) deg; got "
+                             f"{phase_margin_deg}")
+        candidates = []
+        for r in RATIOS:
+            w = _crossover(gamma1, r, delay_s, conditions)
+            candidates.append((r, w, _loop(gamma1, r, w, delay_s)[3]))
+        meeting = [c for c in candidates if c[2] >= phase_margin_deg]
+        r, w, _ = (max(meeting, key=lambda c: c[1]) if meeting
+                   else max(candidates, key=lambda c: c[2]))
+        if w > max_crossover_rad_s:
+            if conditions:
+                # A loop this fast meets (24) only with a gamma1 in proportion: the same
+                # design for a smaller gamma1 (the crossover scales with it).
+                return design_joint(gamma1 * max_crossover_rad_s / w * 0.999,
+                                    phase_margin_deg=phase_margin_deg, delay_s=delay_s,
+                                    conditions=True, max_crossover_rad_s=max_crossover_rad_s)
+            w = max_crossover_rad_s
+            r = _at_crossover(gamma1, w, delay_s, conditions)
+    gamma2, alpha1, k, margin = _loop(gamma1, r, w, delay_s)
+    if margin <= 0:
+        raise ValueError(f"gamma1 = {gamma1:.4g}: no loop has a positive phase margin (with a "
+                         f"delay of {delay_s:g} s)")
+    total = k - gamma2 + alpha1  # alpha2 + alpha3
+    least = 0.5 + gamma1 ** 2 / (4.0 * gamma2)  # alpha3 above this: some zeta fits (24)
+    alpha2 = ALPHA2_SHARE * total
+    alpha3 = total - alpha2
+    if alpha3 < ALPHA3_FACTOR * least < total:
+        alpha3 = ALPHA3_FACTOR * least
+        alpha2 = total - alpha3
+    if alpha2 <= 0 or alpha3 <= 0:
+        raise ValueError(f"gamma1 = {gamma1:.4g}: the loop crossing at {w:.4g} rad/s leaves no "
+                         "positive alpha2 and alpha3; ask for a smaller bandwidth")
+    zeta = None
+    if alpha3 > least:
+        # zeta^2 between 1/gamma2 and 4 (alpha3 - 1/2) / gamma1^2: their geometric mean.
+        zeta = math.sqrt(math.sqrt(4.0 * (alpha3 - 0.5) / gamma1 ** 2 / gamma2))
+    return JointDesign(alpha1=float(alpha1), alpha2=float(alpha2), alpha3=float(alpha3),
+                       gamma1=float(gamma1), gamma2=float(gamma2), crossover_rad_s=float(w),
+                       phase_margin_deg=float(margin), zeta=zeta)
