@@ -11,7 +11,7 @@ from satrise_drake.cli import main
 SUMMARY_KEYS = {
     "controller", "scenario", "duration_s", "steady_state_from_s", "rms_error_deg",
     "rms_torque_nm", "max_abs_torque_nm", "final_abs_error_deg", "sign_switch_events",
-    "wall_time_s", "real_time_factor", "all_finite",
+    "wall_time_s", "real_time_factor", "all_finite", "max_abs_control", "limits_crossed",
 }
 
 
@@ -79,3 +79,18 @@ def forbid_work(monkeypatch):
         return
     monkeypatch.setattr(distributed, "LocalCluster", started)
     monkeypatch.setattr(distributed, "Client", started)
+
+
+def published_robots() -> str:
+    """The ``robots`` folder of the example-robot-data package (the test extra): skipped
+    where it is not installed, a failure in CI (as ``require``)."""
+    from satrise_drake.assembly.arm import installed_packages
+
+    folder = installed_packages().get("example-robot-data")
+    if folder is None:
+        message = ("example-robot-data is not installed (pip install 'satrise-drake[test]'; "
+                   "its files go under site-packages/cmeel.prefix/share/example-robot-data)")
+        if os.environ.get("CI"):
+            raise AssertionError(message)
+        pytest.skip(message)
+    return os.path.join(folder, "robots")

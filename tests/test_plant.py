@@ -93,5 +93,15 @@ def test_bad_model_files(tmp_path):
         "<inertia ixx='1' iyy='1' izz='1' ixy='0' ixz='0' iyz='0'/></inertial></link>"
         "<joint name='j' type='continuous'><parent link='world'/><child link='a'/>"
         "<axis xyz='0 0 1'/></joint></robot>")
-    with pytest.raises(ValueError, match="one actuated joint per degree of freedom"):
-        load_arm(str(unactuated))
+    # A joint without a transmission gets an actuator (without a <limit effort>: unlimited).
+    plant = load_arm(str(unactuated))
+    assert plant.num_actuators() == 1
+    assert plant.get_joint_actuator(plant.GetJointActuatorIndices()[0]).effort_limit() == np.inf
+    ball = tmp_path / "ball.sdf"
+    ball.write_text(
+        "<sdf version='1.9'><model name='x'><link name='a'><inertial><mass>1</mass><inertia>"
+        "<ixx>1</ixx><iyy>1</iyy><izz>1</izz></inertia></inertial></link><joint name='j' "
+        "type='ball'><parent>world</parent><child>a</child></joint></model></sdf>")
+    with pytest.raises(ValueError, match=r"joint 'j' is ball_rpy \(3 degrees of freedom\); only joints of "
+                                         r"one degree of freedom are driven"):
+        load_arm(str(ball))

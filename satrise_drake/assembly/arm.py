@@ -230,7 +230,9 @@ def joint_efforts(path: str) -> dict[str, float]:
 
 
 class _Once(logging.Filter):
-    """Lets each of Drake's messages through once per process."""
+    """Lets each of Drake's parser warnings through once per process: the same warning of
+    another line, or of the same file parsed again (the model without its collisions, the
+    controller's copy), is not repeated."""
 
     def __init__(self):
         super().__init__()
@@ -238,9 +240,11 @@ class _Once(logging.Filter):
 
     def filter(self, record: logging.LogRecord) -> bool:
         message = record.getMessage()
-        if message in self.seen:
+        # "<file>:<line>: warning: <text>": the text alone says what is wrong.
+        key = message.split(": warning: ", 1)[-1]
+        if key in self.seen:
             return False
-        self.seen.add(message)
+        self.seen.add(key)
         return True
 
 
@@ -262,19 +266,39 @@ def load_arm(model: str, builder: DiagramBuilder | None = None,
             file is missing, malformed or not a chain this package can drive (one actuated
             degree of freedom per joint, nq == nv, physical inertias).
     """
-    options = options or ModelOptions()
-    path = resolve_model_path(model, options)
-    kind = description_format(path)
     if builder is not None:
         plant, _ = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
     else:
         plant = MultibodyPlant(time_step=0.0)
-    parser = Parser(plant)
+    path, _ = add_arm(plant, model, options, geometry=builder is not None)
+    if not gravity:
+        plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+    plant.Finalize()
+    _check_chain(plant, path)
+    return plant
+
+
+def add_arm(plant: MultibodyPlant, model: str, options: ModelOptions | None = None, *,
+            scope: str = "", geometry: bool = True) -> tuple[str, list]:
+    """Adds ``model`` to ``plant`` (not yet finalized) with ``options``: parsed, its base
+    welded, its joints locked, actuators added (see the module docstring); with ``scope``
+    its model instances are named ``scope::...`` (a second copy in the same plant: the
+    animation's ghost). ``geometry`` False parses the file as it is (a plant without a
+    scene graph registers no geometry). Returns the description's path and the model
+    instances added.
+
+    Raises:
+        ValueError: as ``load_arm``.
+    """
+    options = options or ModelOptions()
+    path = resolve_model_path(model, options)
+    kind = description_format(path)
+    parser = Parser(plant, scope) if scope else Parser(plant)
     parser.package_map().AddMap(package_map(path, options))
     if options.strict:
         parser.SetStrictParsing()
     try:
-        if builder is not None and not options.collisions and kind in ("urdf", "sdf"):
+        if geometry and not options.collisions and kind in ("urdf", "sdf"):
             instances = parser.AddModelsFromString(_without_collisions(path, kind), kind)
         else:
             instances = parser.AddModels(path)
@@ -283,18 +307,14 @@ def load_arm(model: str, builder: DiagramBuilder | None = None,
         first = first.split(": error: ", 1)[-1]  # the file is named already
         first = re.sub(r"Failure at \S+ in \w+\(\): ", "", first)  # Drake's source location
         raise ValueError(f"cannot load model {path!r}: {first[:200]}") from None
-    if not gravity:
-        plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
     _weld_base(plant, instances, options.base, path)
     # A description's constraints (a mimic joint's coupling) act only in a discrete plant;
     # in this continuous one they would do nothing, and they keep joints from being locked.
     for constraint in plant.GetConstraintIds():
         plant.RemoveConstraint(constraint)
-    _lock_joints(plant, options.locked_joints, path)
-    _add_actuators(plant, joint_efforts(path), path)
-    plant.Finalize()
-    _check_chain(plant, path)
-    return plant
+    _lock_joints(plant, instances, options.locked_joints, path)
+    _add_actuators(plant, instances, joint_efforts(path), path)
+    return path, list(instances)
 
 
 def _root_bodies(plant: MultibodyPlant, instances) -> list:
@@ -312,10 +332,12 @@ def _root_bodies(plant: MultibodyPlant, instances) -> list:
 def _weld_base(plant: MultibodyPlant, instances, base: BaseWeld, path: str) -> None:
     pose = _pose(base, path)
     if base.frame:
-        if not plant.HasFrameNamed(base.frame):
+        frames = [plant.GetFrameByName(base.frame, instance) for instance in instances
+                  if plant.HasFrameNamed(base.frame, instance)]
+        if not frames:
             raise ValueError(f"model {path!r}: no frame named {base.frame!r} to weld to the "
                              "world (model_options.base.frame)")
-        frame = plant.GetFrameByName(base.frame)
+        frame = frames[0]
         roots = _root_bodies(plant, instances)
         if frame.body().index() not in {body.index() for body in roots}:
             raise ValueError(f"model {path!r}: frame {base.frame!r} is on body "
@@ -341,13 +363,15 @@ def _pose(base: BaseWeld, path: str) -> RigidTransform:
     return RigidTransform(RollPitchYaw(np.radians(rpy)), xyz)
 
 
-def _lock_joints(plant: MultibodyPlant, locked: dict, path: str) -> None:
+def _lock_joints(plant: MultibodyPlant, instances, locked: dict, path: str) -> None:
     """Each locked joint replaced by a weld at its position."""
     for name, value in locked.items():
-        if not plant.HasJointNamed(name):
+        joints = [plant.GetJointByName(name, instance) for instance in instances
+                  if plant.HasJointNamed(name, instance)]
+        if not joints:
             raise ValueError(f"model {path!r}: no joint named {name!r} to lock "
                              "(model_options.locked_joints)")
-        joint = plant.GetJointByName(name)
+        joint = joints[0]
         kind = joint.type_name()
         if kind not in ("revolute", "prismatic"):
             raise ValueError(f"model {path!r}: joint {name!r} is {kind}; only revolute and "
@@ -366,12 +390,13 @@ def _lock_joints(plant: MultibodyPlant, locked: dict, path: str) -> None:
         plant.AddJoint(WeldJoint(f"{name}_locked", parent, child, motion))
 
 
-def _add_actuators(plant: MultibodyPlant, efforts: dict[str, float], path: str) -> None:
-    """An actuator for each joint of one degree of freedom that has none, its effort limit
-    the description's (infinite where it gives none)."""
+def _add_actuators(plant: MultibodyPlant, instances, efforts: dict[str, float],
+                   path: str) -> None:
+    """An actuator for each joint of one degree of freedom of ``instances`` that has none,
+    its effort limit the description's (infinite where it gives none)."""
     actuated = {plant.get_joint_actuator(index).joint().index()
                 for index in plant.GetJointActuatorIndices()}
-    for index in plant.GetJointIndices():
+    for index in (i for instance in instances for i in plant.GetJointIndices(instance)):
         joint = plant.get_joint(index)
         if joint.num_velocities() == 1 and index not in actuated:
             plant.AddJointActuator(f"{joint.name()}_actuator", joint,
@@ -384,9 +409,9 @@ def _check_chain(plant: MultibodyPlant, path: str) -> None:
         joint = plant.get_joint(index)
         if joint.num_velocities() > 1 or joint.num_positions() != joint.num_velocities():
             raise ValueError(f"model {path!r}: joint {joint.name()!r} is {joint.type_name()} "
-                             f"({joint.num_velocities()} degrees of freedom); lock it "
-                             "(model_options.locked_joints) or weld the base it floats "
-                             "(model_options.base.frame)")
+                             f"({joint.num_velocities()} degrees of freedom); only joints of one "
+                             "degree of freedom are driven (a floating base: weld it with "
+                             "model_options.base.frame)")
     if n == 0 or plant.num_positions() != n or plant.num_actuators() != n:
         raise ValueError(
             f"model {path!r} must have one actuated joint per degree of freedom with nq == nv; "

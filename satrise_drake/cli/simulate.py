@@ -44,7 +44,7 @@ def html_options(command, what: str) -> None:
 
 def write_html(run, scenario, path, frames_per_second, quiet_) -> None:
     export = export_run_html(run, scenario.model, path, scenario.torque_limits_nm,
-                             fps=frames_per_second)
+                             fps=frames_per_second, options=scenario.model_options)
     if not quiet_:
         info(f"wrote {export.path} ({export.size_bytes / 1e6:.1f} MB, {export.frames} frames at "
              f"{export.fps:g} fps)")

@@ -25,11 +25,10 @@ from pydrake.geometry import (
     RoleAssign,
 )
 from pydrake.math import RigidTransform
-from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
-from satrise_drake.assembly.arm import resolve_model_path
+from satrise_drake.assembly.arm import ModelOptions, add_arm
 from satrise_drake.outputs.files import atomic_write_text
 from satrise_drake.runs.run import Run
 
@@ -102,13 +101,16 @@ def export_recording(meshcat: Meshcat, visualizer: MeshcatVisualizer, path: str)
 
 
 def export_run_html(run: Run, model: str, path: str, torque_limits_nm, *,
-                    fps: float = DEFAULT_FPS, meshcat: Meshcat | None = None) -> HtmlExport:
-    """Replays ``run`` on ``model`` (URDF) with the q_d ghost and saturation markers; writes
-    a standalone HTML animation to ``path``.
+                    fps: float = DEFAULT_FPS, meshcat: Meshcat | None = None,
+                    options: ModelOptions | None = None) -> HtmlExport:
+    """Replays ``run`` on ``model`` with the q_d ghost and saturation markers; writes a
+    standalone HTML animation to ``path``. The camera is framed on the space the arm and its
+    ghost sweep over the run.
 
     Args:
         run: a recorded run (``simulate``).
-        model: the URDF of the simulated arm.
+        model: the description of the simulated arm (a file or ``package://`` URI), loaded
+            with ``options`` (the scenario's ``model_options``) as the run's was.
         path: the HTML file to write (atomically).
         torque_limits_nm: the limits; a joint is marked while ``|tau_i|`` is at its limit.
         fps: frames per second of the animation (30 keeps a 30 s run near 3 MB).
@@ -119,14 +121,16 @@ def export_run_html(run: Run, model: str, path: str, torque_limits_nm, *,
         raise ValueError(f"fps must be positive; got {fps}")
     if meshcat is None:
         with meshcat_session() as session:
-            return export_run_html(run, model, path, torque_limits_nm, fps=fps, meshcat=session)
+            return export_run_html(run, model, path, torque_limits_nm, fps=fps, meshcat=session,
+                                   options=options)
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-    urdf = resolve_model_path(model)
-    arm = Parser(plant).AddModels(urdf)[0]
-    ghost = Parser(plant, GHOST_PREFIX).AddModels(urdf)[0]
+    _, arms = add_arm(plant, model, options)
+    _, ghosts = add_arm(plant, model, options, scope=GHOST_PREFIX)
     plant.Finalize()
-    _make_translucent(plant, scene_graph, ghost)
+    arm, ghost = _moving(plant, arms), _moving(plant, ghosts)
+    for instance in ghosts:
+        _make_translucent(plant, scene_graph, instance)
     visualizer = MeshcatVisualizer.AddToBuilder(
         builder, scene_graph, meshcat, MeshcatVisualizerParams(publish_period=1.0 / fps))
     diagram = builder.Build()
@@ -136,11 +140,14 @@ def export_run_html(run: Run, model: str, path: str, torque_limits_nm, *,
 
     meshcat.Delete()
     meshcat.SetProperty("/Axes", "visible", False)
-    meshcat.SetCameraPose(camera_in_world=[0.2, -0.55, 1.0], target_in_world=[0.2, 0.0, 0.0])
     t_end = float(run.t[-1])
     frame_times = np.arange(0.0, t_end + 0.5 / fps, 1.0 / fps)
     q = _resample(run.t, run["q"], frame_times)
     q_desired = _resample(run.t, run["q_desired"], frame_times)
+    points = _swept_points(plant, plant_context, arm, ghost, q, q_desired)
+    camera, target = camera_pose(points)
+    meshcat.SetCameraPose(camera_in_world=camera, target_in_world=target)
+    size = float(np.clip(0.11 * np.max(points.max(axis=0) - points.min(axis=0)), 0.025, 0.085))
     saturated = _saturated_per_frame(run.t, run["tau"], torque_limits_nm, frame_times, fps)
 
     visualizer.StartRecording(set_transforms_while_recording=False)
@@ -152,7 +159,7 @@ def export_run_html(run: Run, model: str, path: str, torque_limits_nm, *,
     visualizer.StopRecording()
     animation = visualizer.get_mutable_recording()
 
-    markers = _add_saturation_markers(meshcat, plant, arm)
+    markers = _add_saturation_markers(meshcat, plant, arm, size)
     for joint, marker in enumerate(markers):
         previous = None
         for k, t in enumerate(frame_times):
@@ -161,9 +168,46 @@ def export_run_html(run: Run, model: str, path: str, torque_limits_nm, *,
                 animation.SetProperty(animation.frame(t), marker, "visible", value)
                 previous = value
     visualizer.PublishRecording()
-    size = write_static_html(meshcat, path)
-    return HtmlExport(path=os.path.abspath(path), size_bytes=size, frames=len(frame_times),
+    written = write_static_html(meshcat, path)
+    return HtmlExport(path=os.path.abspath(path), size_bytes=written, frames=len(frame_times),
                       fps=fps)
+
+
+def _moving(plant, instances):
+    """The one of ``instances`` whose joints move (a description may hold a second, empty
+    model)."""
+    moving = [i for i in instances if plant.num_positions(i) > 0]
+    if len(moving) != 1:
+        raise ValueError("the animation needs a model whose moving joints are in one model "
+                         f"instance; got {len(moving)}")
+    return moving[0]
+
+
+def _swept_points(plant, context, arm, ghost, q, q_desired, samples: int = 40) -> np.ndarray:
+    """The bodies' origins [m] of the arm and its ghost at up to ``samples`` frames of the
+    run."""
+    points = []
+    for k in np.unique(np.linspace(0, len(q) - 1, samples).astype(int)):
+        plant.SetPositions(context, arm, q[k])
+        plant.SetPositions(context, ghost, q_desired[k])
+        for instance in (arm, ghost):
+            for index in plant.GetBodyIndices(instance):
+                points.append(plant.EvalBodyPoseInWorld(context, plant.get_body(index))
+                              .translation())
+    return np.array(points)
+
+
+def camera_pose(points) -> tuple[list[float], list[float]]:
+    """A camera looking at the centre of ``points`` [m] (rows) from far enough to hold them
+    all: from above for a flat (planar) arm, from the front and above otherwise."""
+    points = np.asarray(points, dtype=float)
+    low, high = points.min(axis=0), points.max(axis=0)
+    target = (low + high) / 2.0
+    radius = max(float(np.max(np.linalg.norm(points - target, axis=1))), 0.15)
+    flat = (high[2] - low[2]) < 0.2 * max(high[0] - low[0], high[1] - low[1], 1e-9)
+    direction = np.array([0.0, -0.5, 1.0]) if flat else np.array([1.0, -1.3, 0.7])
+    camera = target + 2.6 * radius * direction / np.linalg.norm(direction)
+    return camera.tolist(), target.tolist()
 
 
 def _make_translucent(plant, scene_graph, instance) -> None:
@@ -183,14 +227,15 @@ def _recolour(plant, scene_graph, instance) -> None:
                                    RoleAssign.kReplace)
 
 
-def _add_saturation_markers(meshcat, plant, arm) -> list[str]:
-    """A red disc at each actuated joint, attached to its child link, hidden at first."""
+def _add_saturation_markers(meshcat, plant, arm, radius: float) -> list[str]:
+    """A red disc of ``radius`` [m] at each actuated joint, attached to its child link,
+    hidden at first."""
     paths = []
     prefix = model_path(plant.GetModelInstanceName(arm))
     for actuator_index in plant.GetJointActuatorIndices(arm):
         joint = plant.get_joint_actuator(actuator_index).joint()
         path = f"{prefix}/{joint.child_body().name()}/saturated_{joint.name()}"
-        meshcat.SetObject(path, Cylinder(0.085, 0.07), SATURATION_RGBA)
+        meshcat.SetObject(path, Cylinder(radius, 0.8 * radius), SATURATION_RGBA)
         meshcat.SetTransform(path, RigidTransform(
             joint.frame_on_child().GetFixedPoseInBodyFrame().translation()))
         meshcat.SetProperty(path, "visible", False)

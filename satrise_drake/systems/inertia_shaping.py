@@ -168,4 +168,4 @@ def _symbolic_gravity(plant: MultibodyPlant, q) -> np.ndarray:
     symbolic_plant = plant.ToSymbolic()
     context = symbolic_plant.CreateDefaultContext()
     symbolic_plant.SetPositions(context, np.asarray(q, dtype=object))
-    return -symbolic_plant.CalcGravityGeneralizedForces(context)
+    return np.array([-term for term in symbolic_plant.CalcGravityGeneralizedForces(context)])
