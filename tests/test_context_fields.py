@@ -3,6 +3,7 @@ that differs in any one of them equals a run on a diagram built for it."""
 
 import copy
 import dataclasses
+import os
 
 import numpy as np
 import pytest
@@ -58,6 +59,12 @@ OTHER_CHANGES = {
     "controller_inertia_scale": lambda s: setattr(s, "controller_inertia_scale", 1.1),
     "actuator_limit_scale": lambda s: setattr(s, "actuator_limit_scale", 0.9),
     "simulation": lambda s: setattr(s.simulation, "log_period_s", 2e-3),
+    "model_options": lambda s: setattr(s.model_options.base, "xyz_m", [0.0, 0.0, 0.5]),
+    "trajectory_from_initial_position": lambda s: setattr(
+        s, "trajectory_from_initial_position", True),
+    "waypoints_file": lambda s: setattr(s, "waypoints_file", os.path.join(
+        os.path.dirname(__file__), "data", "waypoints.csv")),
+    "gravity_feedforward": lambda s: setattr(s, "gravity_feedforward", True),
 }
 
 

@@ -427,3 +427,26 @@ def listening(port: int) -> set[str]:
             else:
                 found.add("::" if int(address, 16) == 0 else address)
     return found
+
+
+def test_an_error_raised_while_an_interrupt_unwinds_is_the_interrupt(tmp_path, capsys,
+                                                                       monkeypatch):
+    """An interrupt that lands inside a writer (numpy's savez: zipfile then refuses to close
+    with a handle open and raises ValueError) ends the command as interrupted, 130, not as
+    a refusal."""
+    real = files.np.savez_compressed
+
+    def interrupted_savez(file, **arrays):
+        import zipfile
+
+        with zipfile.ZipFile(file, "w") as archive, archive.open("t.npy", "w"):
+            raise KeyboardInterrupt  # as SIGINT would, in the middle of the write
+        real(file, **arrays)
+
+    monkeypatch.setattr(files.np, "savez_compressed", interrupted_savez)
+    out = tmp_path / "out"
+    code = run_cli(["simulate", "--duration", "0.05", "--steady-from", "0.02", "--out", str(out),
+                    "--quiet"])
+    assert code == 130
+    assert capsys.readouterr().err.strip().splitlines()[-1] == "satrise-drake: interrupted"
+    assert not out.exists()

@@ -26,7 +26,7 @@ FINGERS = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
 PANDA_EFFORTS = [87.0] * 4 + [12.0] * 3
 
 
-def panda_by_hand(robots, *, builder=None, pose=RigidTransform()):
+def panda_by_hand(robots, *, builder=None, pose=None):
     """The Panda as a Drake user builds it without this package: a package map, the
     parser (not strict: the URDF's safety_controller tags are warnings), the base welded,
     the mimic constraint removed and the fingers welded shut, one actuator per arm joint
@@ -40,7 +40,8 @@ def panda_by_hand(robots, *, builder=None, pose=RigidTransform()):
     packages.Add("example-robot-data", os.path.dirname(robots))
     parser.package_map().AddMap(packages)
     parser.AddModels(os.path.join(robots, "panda_description", "urdf", "panda.urdf"))
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("panda_link0"), pose)
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("panda_link0"),
+                     pose or RigidTransform())
     for constraint in plant.GetConstraintIds():
         plant.RemoveConstraint(constraint)
     for name in FINGERS:
@@ -95,7 +96,7 @@ def test_a_plant_in_a_diagram_drops_the_collisions_and_keeps_the_visuals():
     theirs_builder = DiagramBuilder()
     with pytest.raises(RuntimeError, match="MakeConvexHull only applies to .obj"):
         # Drake itself stops at the Panda's STL collision meshes in a scene graph.
-        theirs = panda_by_hand(robots, builder=theirs_builder)
+        panda_by_hand(robots, builder=theirs_builder)
         theirs_builder.Build().CreateDefaultContext()
     assert ours.num_collision_geometries() == 0
     visuals = sum(len(ours.GetVisualGeometriesForBody(ours.get_body(i)))

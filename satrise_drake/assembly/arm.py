@@ -240,6 +240,8 @@ class _Once(logging.Filter):
 
     def filter(self, record: logging.LogRecord) -> bool:
         message = record.getMessage()
+        if any(sign in message for sign in _ALTERED):
+            return True  # the loader refuses the model on it, every time it is parsed
         # "<file>:<line>: warning: <text>": the text alone says what is wrong.
         key = message.split(": warning: ", 1)[-1]
         if key in self.seen:
@@ -250,6 +252,22 @@ class _Once(logging.Filter):
 
 _ONCE = _Once()
 logging.getLogger("drake").addFilter(_ONCE)
+
+# Drake's parser warnings that mean the plant is not what the file describes.
+_ALTERED = ("While parsing inertia", "central inertia", "triangle inequality",
+            "not physically valid", "non-physical")
+
+
+class _Heard(logging.Handler):
+    """Collects the messages of Drake's logger while a model is parsed (what passes the
+    ``_Once`` filter: every message that alters the model does)."""
+
+    def __init__(self):
+        super().__init__(logging.WARNING)
+        self.messages: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.messages.append(record.getMessage())
 
 
 def load_arm(model: str, builder: DiagramBuilder | None = None,
@@ -297,6 +315,8 @@ def add_arm(plant: MultibodyPlant, model: str, options: ModelOptions | None = No
     parser.package_map().AddMap(package_map(path, options))
     if options.strict:
         parser.SetStrictParsing()
+    heard = _Heard()
+    logging.getLogger("drake").addHandler(heard)
     try:
         if geometry and not options.collisions and kind in ("urdf", "sdf"):
             instances = parser.AddModelsFromString(_without_collisions(path, kind), kind)
@@ -307,6 +327,15 @@ def add_arm(plant: MultibodyPlant, model: str, options: ModelOptions | None = No
         first = first.split(": error: ", 1)[-1]  # the file is named already
         first = re.sub(r"Failure at \S+ in \w+\(\): ", "", first)  # Drake's source location
         raise ValueError(f"cannot load model {path!r}: {first[:200]}") from None
+    finally:
+        logging.getLogger("drake").removeHandler(heard)
+    for message in heard.messages:
+        # Not a tag Drake ignores: a body whose inertia Drake replaced is not the arm
+        # described, and a run on it would be silently wrong.
+        if any(sign in message for sign in _ALTERED):
+            text = " ".join(message.split(": warning: ", 1)[-1].split())
+            raise ValueError(f"cannot load model {path!r}: {text[:200]} (fix the description; "
+                             "Drake would simulate another inertia)")
     _weld_base(plant, instances, options.base, path)
     # A description's constraints (a mimic joint's coupling) act only in a discrete plant;
     # in this continuous one they would do nothing, and they keep joints from being locked.

@@ -93,17 +93,20 @@ def torque_budget(scenario: Scenario, points: np.ndarray | None = None) -> Torqu
                         acceleration)
 
 
-def propose_gamma1(budget: TorqueBudget, limits, *, reserve: float = 0.05) -> np.ndarray:
+def propose_gamma1(budget: TorqueBudget, limits, *, reserve: float = 0.05,
+                   fixed: dict[int, float] | None = None) -> np.ndarray:
     """The largest ``gamma1`` of the shape ``a_j = (L_j - G_j) / max|M_hat_jj|`` (each joint
     its own budget over its own inertia) with ``budget.bound(gamma1) <= L``, where ``L`` are
     the ``limits`` less ``reserve`` (a fraction kept for what the model leaves out) and
     ``G = max|g_hat|``: ``gamma1 = c a`` with ``c = min_i (L_i - G_i) / sum_j max|M_hat_ij|
-    a_j``.
+    a_j``. The joints of ``fixed`` (index -> gamma1) keep theirs, and the others share what
+    they leave.
 
     Raises:
         ValueError: one line naming the joint whose gravity torque leaves nothing of its
             limit.
     """
+    fixed = fixed or {}
     usable = np.asarray(limits, dtype=float) * (1.0 - reserve)
     room = usable - budget.gravity_abs_max
     for i, left in enumerate(room):
@@ -112,5 +115,13 @@ def propose_gamma1(budget: TorqueBudget, limits, *, reserve: float = 0.05) -> np
                              f"{budget.gravity_abs_max[i]:.4g} N m over the trajectory's range, "
                              f"which leaves nothing of its limit {usable[i]:.4g} N m; move the "
                              "trajectory or raise the limit")
-    shape = room / np.diag(budget.mass_abs_max)
-    return float(np.min(room / (budget.mass_abs_max @ shape))) * shape
+    gamma1 = np.zeros(room.size)
+    for j, value in fixed.items():
+        gamma1[j] = value
+    free = np.array([j not in fixed for j in range(room.size)])
+    shape = np.where(free, room / np.diag(budget.mass_abs_max), 0.0)
+    left = room - budget.mass_abs_max @ gamma1
+    if not free.any():
+        return gamma1
+    scale = float(np.min(left / (budget.mass_abs_max @ shape)))
+    return gamma1 + scale * shape

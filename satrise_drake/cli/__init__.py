@@ -57,6 +57,11 @@ def main(argv: list[str] | None = None) -> int:
         common.apply_limits(args)
         return args.run(args)
     except ValueError as error:
+        if _interrupted(error):
+            # Raised while an interrupt unwound (a file writer closing mid-write, as
+            # zipfile does): the interrupt is what happened.
+            print(f"{PROG}: interrupted", file=sys.stderr)
+            return 130
         print(f"{PROG}: error: {error}", file=sys.stderr)
         return 2
     except ImportError as error:
@@ -73,6 +78,17 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         print(f"{PROG}: interrupted", file=sys.stderr)
         return 130
+
+
+def _interrupted(error: BaseException) -> bool:
+    """Whether an interrupt is among the exceptions ``error`` was raised while handling."""
+    seen = set()
+    while error is not None and id(error) not in seen:
+        if isinstance(error, KeyboardInterrupt):
+            return True
+        seen.add(id(error))
+        error = error.__context__
+    return False
 
 
 __all__ = ["COMMANDS", "PROG", "main"]

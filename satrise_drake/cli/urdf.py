@@ -38,6 +38,10 @@ def add_parser(commands):
                              help=f"link {link}'s other principal moments about its centre of "
                                   "mass, along and across the link [kg m^2] (default: a flat "
                                   "link's, 0.10 and 0.95 times its inertia about z)")
+    command.add_argument("--effort-limits", nargs=2, type=float, default=[60.0, 15.0],
+                         metavar=("TAU1", "TAU2"),
+                         help="each joint's <limit effort> [N m], the torque limits of a "
+                              "scenario of the arm (default the paper's 60 15)")
     command.add_argument("--name", default="planar_two_link_arm", help="the robot's name")
     command.add_argument("--out", required=True, metavar="FILE.urdf", help="the URDF to write")
     return command
@@ -77,7 +81,8 @@ def run(args) -> int:
         raise ValueError(f"URDF file {out!r} must end in .urdf (Drake's parser reads a model "
                          "by its extension)")
     arm = planar_arm(args)
-    atomic_write_text(out, planar_arm_urdf(arm, name=args.name))
+    atomic_write_text(out, planar_arm_urdf(arm, name=args.name,
+                                           effort_limits_nm=args.effort_limits))
     print("\n".join(arm.describe()))
     info(f"wrote {out}")
     return 0

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import copy
 import math
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -39,6 +40,7 @@ from satrise_drake.assembly.torque_budget import (
     propose_gamma1,
     torque_budget,
 )
+from satrise_drake.runs.margins import scenario_margins
 from satrise_drake.systems.gain_conditions import GainConditionReport, check_gain_conditions
 from satrise_drake.systems.gain_design import JointDesign, design_joint, return_ratio
 from satrise_drake.systems.gains import SaturatedRiseGains
@@ -132,19 +134,27 @@ def design(scenario: Scenario, settings: DesignSettings | None = None, *,
     settings = copy.deepcopy(settings or DesignSettings()).validate(n)
     limits = np.asarray(s.torque_limits_nm, dtype=float)
     budget = torque_budget(s, configuration_range(s).points)
-    gamma1 = propose_gamma1(budget, limits, reserve=settings.torque_reserve)
     # A sampled loop: the hold and the computation cost about 1.5 periods of delay.
     delay = 1.5 * s.control_period_s
-    joints = [design_joint(float(g1), phase_margin_deg=settings.phase_margin_deg,
-                           bandwidth_rad_s=(settings.bandwidth_rad_s[i]
-                                            if settings.bandwidth_rad_s else None),
-                           delay_s=delay, conditions=settings.conditions,
-                           max_crossover_rad_s=settings.max_crossover_rad_s)
-              for i, g1 in enumerate(gamma1)]
-    notes = [f"joint {i + 1}: gamma1 {g1:.4g} rad/s^2 of the budget's {budget_g1:.4g}, so that "
-             f"its loop, at most {settings.max_crossover_rad_s:g} rad/s fast, meets (24)"
-             for i, (g1, budget_g1) in enumerate(zip((j.gamma1 for j in joints), gamma1))
-             if g1 < 0.99 * budget_g1]
+    budget_gamma1 = propose_gamma1(budget, limits, reserve=settings.torque_reserve)
+    fixed: dict[int, float] = {}
+    for _ in range(n):  # a joint whose loop speed caps its gamma1 leaves budget to the others
+        gamma1 = propose_gamma1(budget, limits, reserve=settings.torque_reserve, fixed=fixed)
+        joints = [design_joint(float(g1), phase_margin_deg=settings.phase_margin_deg,
+                               bandwidth_rad_s=(settings.bandwidth_rad_s[i]
+                                                if settings.bandwidth_rad_s else None),
+                               delay_s=delay, conditions=settings.conditions,
+                               max_crossover_rad_s=settings.max_crossover_rad_s)
+                  for i, g1 in enumerate(gamma1)]
+        capped = {i: joint.gamma1 for i, joint in enumerate(joints)
+                  if i not in fixed and joint.gamma1 < 0.99 * gamma1[i]}
+        if not capped:
+            break
+        fixed.update(capped)
+    notes = [f"joint {i + 1}: gamma1 {joints[i].gamma1:.4g} rad/s^2 of the budget's "
+             f"{budget_gamma1[i]:.4g}, so that its loop, at most "
+             f"{settings.max_crossover_rad_s:g} rad/s fast, meets (24); the other joints "
+             "share what it leaves" for i in sorted(fixed)]
     gamma1 = np.array([j.gamma1 for j in joints])
     trial = SaturatedRiseGains(
         alpha1=[j.alpha1 for j in joints], alpha2=[j.alpha2 for j in joints],
@@ -205,8 +215,6 @@ def design(scenario: Scenario, settings: DesignSettings | None = None, *,
                          " asked (with (24)'s conditions; without them it reaches more)")
     diagram_pm = None
     if settings.margin_points:
-        from satrise_drake.runs.margins import scenario_margins
-
         result = scenario_margins(proposed, DEFAULT_CONTROLLER, break_at="control",
                                   points=settings.margin_points, counterpart=False,
                                   progress=progress)
@@ -243,8 +251,6 @@ def _rounded(gains: SaturatedRiseGains) -> SaturatedRiseGains:
 
 
 def _is_paper_arm(scenario: Scenario) -> bool:
-    import os
-
     return os.path.basename(scenario.model) == PAPER_MODEL and scenario.num_joints == 2
 
 
