@@ -20,6 +20,11 @@ trajectory:
 friction:
   coulomb_nm: [1.0, 1.0, 1.0, 0.3, 0.3, 0.3]
   viscous_nm_s_per_rad: [0.5, 0.5, 0.5, 0.1, 0.1, 0.1]
+simulation:
+  # Sign switches located to 0.5 ms (the default 0.1 ms isolates seven joints' switches
+  # four times as finely, at a quarter of the speed: measured on the Panda, 0.12x against
+  # 0.49x real time, steady-state errors 0.0003-0.0017 deg against 0.0003-0.008 deg).
+  switch_resolution_s: 5.0e-4
 controllers:
   saturated-rise:
     gains:

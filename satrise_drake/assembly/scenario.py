@@ -202,10 +202,16 @@ class Scenario:
         """The model's ``ModelFacts`` (joints, limits), read once per file version."""
         return model_facts(self.model, self.model_options)
 
-    def load_arm(self, builder=None, *, controller: bool = False, gravity: bool = True):
+    def load_arm(self, builder=None, *, controller: bool = False, gravity: bool = True,
+                 scene_graph: bool = False):
         """The simulated arm (or, ``controller``, the controller's model) as a finalized
-        ``MultibodyPlant`` (``assembly.arm.load_arm`` with the scenario's options)."""
+        ``MultibodyPlant`` (``assembly.arm.load_arm`` with the scenario's options), added to
+        ``builder`` if given: without a scene graph unless asked (a plant connected to one
+        has SceneGraph compute every geometry's pose at each derivative evaluation, which
+        only a visualiser needs: 40 us per millisecond of a Panda's sampled loop)."""
         model = self.controller_model if controller and self.controller_model else self.model
+        if builder is not None and not scene_graph:
+            return builder.AddSystem(load_arm(model, None, self.model_options, gravity=gravity))
         return load_arm(model, builder, self.model_options, gravity=gravity)
 
     @property

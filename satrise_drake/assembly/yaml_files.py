@@ -19,7 +19,7 @@ from pydrake.common.yaml import yaml_dump, yaml_load_typed
 from satrise_drake.assembly.limits import LIMITS
 from satrise_drake.systems.per_joint import describe
 
-__all__ = ["check_fields", "describe", "load_typed", "read_yaml_file"]
+__all__ = ["check_fields", "describe", "load_typed", "read_yaml_file", "yaml_value"]
 
 
 class _StrictLoader(yaml.SafeLoader):
@@ -44,6 +44,16 @@ _StrictLoader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
     re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
     list("-+0123456789."))
+
+
+def yaml_value(text: str):
+    """``text`` parsed as a YAML value as the package's files are read (``1e-4`` a number,
+    no key twice).
+
+    Raises:
+        yaml.YAMLError: it is not YAML.
+    """
+    return yaml.load(text, Loader=_StrictLoader)
 
 
 def read_yaml_file(path: str, kind: str):

@@ -20,6 +20,7 @@ from satrise_drake.assembly.scenario import (
     load_scenario,
     shipped_scenarios,
 )
+from satrise_drake.assembly.yaml_files import yaml_value
 from satrise_drake.cli.prog import PROG
 
 
@@ -119,7 +120,7 @@ def override(text: str) -> tuple[str, object]:
         raise argparse.ArgumentTypeError(f"not PATH=VALUE (a dotted scenario field and a YAML "
                                          f"value): {text[:80]!r}")
     try:
-        parsed = yaml.safe_load(value) if value.strip() else None
+        parsed = yaml_value(value) if value.strip() else None
     except yaml.YAMLError:
         raise argparse.ArgumentTypeError(f"the value of {path.strip()} is not YAML: "
                                          f"{value[:60]!r}") from None
