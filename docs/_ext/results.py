@@ -429,8 +429,10 @@ def _margin_cells(summary: list[dict]) -> list[str]:
 def table_margins(*margins_files: str) -> Table:
     """Phase margin [deg], median over the points (worst), at the median crossover [rad/s],
     per joint and results file."""
+    joints = max(len(load(f)["summary"]) for f in margins_files)
     header = ["scenario", "controller", "loop broken at",
-              "joint 1: phase margin [deg] (worst) at crossover [rad/s]", "joint 2"]
+              "joint 1: phase margin [deg] (worst) at crossover [rad/s]",
+              *[f"joint {i + 1}" for i in range(1, joints)]]
     rows = []
     for f in margins_files:
         m = load(f)
@@ -440,6 +442,7 @@ def table_margins(*margins_files: str) -> Table:
         if unstable:
             cells = [c + f"; closed loop unstable at {unstable} of {len(m['points'])} points"
                      for c in cells]
+        cells += [""] * (joints - len(cells))
         rows.append([f"`{m['scenario']}`", _label(m["controller"]), broken, *cells])
     return Table(header, rows)
 
@@ -554,6 +557,46 @@ def table_costs(*results_files: str) -> Table:
     return Table(header, [[label, *[cell(r, get) for r in runs]] for label, get in lines])
 
 
+def table_design(design_file: str) -> Table:
+    """A gain design (``satrise-drake design``): per joint the proposed gains, the linear
+    loop's crossover and phase margin, the diagram's worst, the torque bound against the
+    limit, the bounds (18)."""
+    d = load(design_file)
+    n = len(d["gains"]["gamma1"])
+
+    def number(v, fmt=".4g"):
+        return "inf" if v is None else format(v, fmt)
+
+    rows = [[name, *[number(v) for v in d["gains"][name]]]
+            for name in ("gamma1", "alpha1", "alpha2", "alpha3", "gamma2", "beta")]
+    rows += [
+        ["crossover [rad/s]", *[f"{j['crossover_rad_s']:.1f}" for j in d["joints"]]],
+        ["phase margin, linear [deg]", *[f"{j['phase_margin_deg']:.1f}" for j in d["joints"]]],
+    ]
+    if d.get("diagram_phase_margin_deg"):
+        rows.append(["phase margin, diagram's worst [deg]",
+                     *[f"{v:.1f}" for v in d["diagram_phase_margin_deg"]]])
+    rows += [
+        ["torque bound / limit [N m]", *[f"{b:.3g} / {limit:.3g}" for b, limit in
+                                        zip(d["torque_bound_nm"], d["torque_limits_nm"])]],
+        ["max abs g_hat [N m]", *[f"{v:.3g}" for v in d["gravity_abs_max_nm"]]],
+        ["zeta_Nd1, zeta_Nd2", *[f"{number(a, '.3g')}, {number(b, '.3g')}"
+                                 for a, b in zip(d["zeta_nd1"], d["zeta_nd2"])]],
+    ]
+    return Table(["", *[f"joint {i + 1}" for i in range(n)]], rows)
+
+
+def table_design_paper(design_file: str) -> Table:
+    """A design on the paper's arm beside the paper's gains."""
+    d = load(design_file)
+    keys = ["alpha1", "alpha2", "alpha3", "gamma1", "gamma2", "beta", "torque_bound_nm",
+            "crossover_rad_s", "phase_margin_deg"]
+    header = ["gains", "joint", "alpha1", "alpha2", "alpha3", "gamma1", "gamma2", "beta",
+              "torque bound [N m]", "crossover [rad/s]", "phase margin [deg]"]
+    rows = [[r["gains"], str(r["joint"]), *[f"{r[k]:.4g}" for k in keys]] for r in d["paper"]]
+    return Table(header, rows)
+
+
 def table_targets(results_file: str) -> Table:
     """The speed targets of the benchmark and what it measured."""
     r = load(results_file)
@@ -576,6 +619,8 @@ TABLES = {
     "bench": table_bench,
     "costs": table_costs,
     "targets": table_targets,
+    "design": table_design,
+    "design-paper": table_design_paper,
 }
 
 

@@ -34,3 +34,13 @@ own-arm/published_arm.urdf: satrise-drake urdf --p 3.473 0.196 0.242 --out docs/
 own-arm/run: satrise-drake simulate --scenario docs/results/own-arm/published-arm.yaml --out docs/results/own-arm/run
 screenshots/notebook.png: sphinx-build -W -b html docs docs/_build/html && satrise-drake screenshot docs/_build/html/notebooks/own_diagram.html --out docs/results/screenshots/notebook.png --at 5 --size 1100x5600
 screenshots/api-systems.png: sphinx-build -W -b html docs docs/_build/html && satrise-drake screenshot docs/_build/html/api/systems.html --out docs/results/screenshots/api-systems.png --at 1 --size 1100x2400
+your-robot/panda-design: satrise-drake design --scenario panda --out docs/results/your-robot/panda-design
+your-robot/ur5-design: satrise-drake design --scenario ur5 --out docs/results/your-robot/ur5-design
+your-robot/paper-design: satrise-drake design --scenario paper-experiment --out docs/results/your-robot/paper-design
+your-robot/panda-run: satrise-drake simulate --scenario panda --out docs/results/your-robot/panda-run
+your-robot/ur5-run: satrise-drake simulate --scenario ur5 --out docs/results/your-robot/ur5-run
+your-robot/panda-compare: satrise-drake compare --scenario panda --out docs/results/your-robot/panda-compare
+your-robot/ur5-compare: satrise-drake compare --scenario ur5 --out docs/results/your-robot/ur5-compare
+your-robot/panda-margins: satrise-drake margins --scenario panda --break-at control --points 4 --out docs/results/your-robot/panda-margins
+your-robot/ur5-margins: satrise-drake margins --scenario ur5 --break-at control --points 4 --out docs/results/your-robot/ur5-margins
+your-robot/panda.png: satrise-drake simulate --scenario panda --set control_period_s=0.001 --duration 4 --steady-from 2 --out out/panda --html out/panda/arm.html && satrise-drake screenshot out/panda/arm.html --out docs/results/your-robot/panda.png --at 3 --timeout 600

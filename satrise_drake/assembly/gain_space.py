@@ -27,6 +27,7 @@ from satrise_drake.assembly.experiment import (
 from satrise_drake.assembly.linearization import linear_scenario, linearize
 from satrise_drake.assembly.registry import DEFAULT_CONTROLLER
 from satrise_drake.assembly.scenario import Scenario
+from satrise_drake.assembly.torque_budget import configuration_range
 from satrise_drake.systems.inertia_shaping import inertia_free_positions
 
 HARDWARE_SPEED_RAD_S = 500.0  # 0.5 / T at the hardware's 1 kHz
@@ -38,9 +39,13 @@ GRID_POINTS, GRID_LIMIT = 73, 10_000
 
 def effective_inertia(scenario: Scenario) -> np.ndarray:
     """``min_q 1 / (M^-1(q))_ii``: the inertia joint i feels with the other joints free, the
-    minimum over the arm's configurations (each free coordinate over its position limits,
-    or a full turn where it has none): a grid of ``GRID_POINTS`` per coordinate while small
-    enough (a planar two-link arm: exactly q2 over a turn), else seeded draws."""
+    minimum over the arm's configurations: while few coordinates matter, a grid of
+    ``GRID_POINTS`` per coordinate over its position limits, or a full turn where it has
+    none (a planar two-link arm: exactly q2 over a turn); else over the configurations the
+    trajectory's range spans (``assembly.torque_budget.configuration_range``), not the whole
+    limits: there the inertia varies far more (a Panda's joint 3 by 70 times against 9 along
+    its trajectory), and a fixed-gain loop set for an inertia the arm never has is unstable
+    at the ones it has (a PID's ``m (s + w)^3`` needs the actual inertia below 9 m)."""
     plant = scenario.load_arm()
     context = plant.CreateDefaultContext()
     n = plant.num_velocities()
@@ -53,8 +58,7 @@ def effective_inertia(scenario: Scenario) -> np.ndarray:
         axes = [np.linspace(lower[k], upper[k], GRID_POINTS) for k in free]
         points = list(itertools.product(*axes))
     else:
-        rng = np.random.default_rng(0)
-        points = rng.uniform(lower[free], upper[free], size=(GRID_LIMIT, len(free)))
+        points = configuration_range(scenario).points[:, free]
     worst = np.full(n, np.inf)
     q = np.zeros(plant.num_positions())
     for point in points:

@@ -21,7 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
+from satrise_drake.assembly.arm import installed_packages
 from satrise_drake.assembly.scenario import load_scenario
+from satrise_drake.bench.arms import arm_lines, arm_table, arm_targets
 from satrise_drake.bench.costs import (
     controller_cost_us,
     loop_breakdown_us,
@@ -163,6 +165,7 @@ def markdown(results: dict, previous: dict | None = None) -> str:
         *_variant_table(results),
         "",
         *_cost_lines(results),
+        *(arm_table(results["arm"]) if results.get("arm") else []),
         "Targets: " + "; ".join(
             f"{t['name']}: {t['measured']:.2f} against {t['target']:g} "
             f"({'met' if t['met'] else 'not met'})" for t in results["targets"]) + ".",
@@ -187,6 +190,9 @@ def main(argv=None) -> int:
                         help="simulated seconds (default: the scenario's, 30 s)")
     parser.add_argument("--no-sweep", action="store_true",
                         help="skip the sweep throughput line (1 and 2 Dask workers)")
+    parser.add_argument("--arm", default="panda",
+                        help="the published arm's scenario of the many-joint lines (default "
+                             "panda, from example-robot-data; '' for none)")
     parser.add_argument("--out", default=DEFAULT_OUT, type=Path,
                         help="directory of results.json, results.md and the stored references "
                              f"(default {DEFAULT_OUT}, under the working directory; the "
@@ -202,6 +208,11 @@ def main(argv=None) -> int:
             if not args.duration > 0:
                 raise ValueError(f"--duration must be positive; got {args.duration}")
             scenario.duration_s = args.duration
+        arm_scenario = load_scenario(args.arm) if args.arm else None
+        if arm_scenario is not None and "example-robot-data" not in installed_packages() \
+                and "example-robot-data" in arm_scenario.model:
+            raise ValueError("the arm lines need example-robot-data (pip install "
+                             "'satrise-drake[bench]'), or pass --arm ''")
         import scipy  # noqa: F401  (the peer's solver)
         if not args.no_sweep:
             try:
@@ -232,6 +243,10 @@ def main(argv=None) -> int:
     log("per-evaluation costs ...")
     loop_cost = loop_derivative_cost_us(scenario)
     loop_cost["parts"] = loop_breakdown_us(scenario)
+    arm = None
+    if arm_scenario is not None:
+        log(f"the {arm_scenario.num_joints}-joint lines ({arm_scenario.name}) ...")
+        arm = arm_lines(arm_scenario)
     rows = [v.to_dict() for v in variants]
     by_name = {row["variant"]: row for row in rows}
     targets = [
@@ -246,6 +261,8 @@ def main(argv=None) -> int:
         {"name": "sampled speed-up over the matched peer",
          "measured": peer.wall_time_s / by_name["sampled"]["wall_time_s"], "target": 25.0},
     ]
+    if arm is not None:
+        targets += arm_targets(arm)
     for target in targets:
         target["met"] = bool(target["measured"] <= target["target"] if target.get("at_most")
                              else target["measured"] >= target["target"])
@@ -261,6 +278,7 @@ def main(argv=None) -> int:
         "loop_derivative": loop_cost,
         "controller_cost": controller_cost_us(scenario),
         "sweep_throughput": None if args.no_sweep else sweep_throughput(args.scenario),
+        "arm": arm,
         "targets": targets,
         "bench_wall_time_s": time.perf_counter() - start,
     }

@@ -154,7 +154,8 @@ def controller_cost_us(scenario: Scenario, *, samples: int = 2000,
     sampled_scenario.control_period_s = sampled_period_s
     sampled = make_controller(sampled_scenario)
     context = sampled.CreateDefaultContext()
-    x = np.array([0.1, -0.2, 0.5, 0.3])
+    n = sampled.num_joints
+    x = np.resize(np.array([0.1, -0.2, 0.5, 0.3]), 2 * n)
     sampled.get_estimated_state_input_port().FixValue(context, x)
     sampled.get_desired_state_input_port().FixValue(context, x + 0.01)
     simulator = Simulator(sampled, context)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from satrise_drake.cli.common import finite_float, window_size
+from satrise_drake.cli.common import finite_float, positive_float, window_size
 from satrise_drake.outputs.browser import screenshot_html
 
 
@@ -16,9 +16,13 @@ def add_parser(commands):
     command.add_argument("--size", type=window_size, default=(1000, 700), metavar="WxH",
                          help="the browser window in pixels (default 1000x700; a tall window "
                               "takes a whole page)")
+    command.add_argument("--timeout", type=positive_float, default=60.0, metavar="S",
+                         help="how long Chromium may take [s] (default 60; a published arm's "
+                              "meshes take longer to draw)")
     return command
 
 
 def run(args) -> int:
-    print(screenshot_html(args.html, args.out, at_s=args.at, size=args.size))
+    print(screenshot_html(args.html, args.out, at_s=args.at, size=args.size,
+                          timeout_s=args.timeout))
     return 0

@@ -206,7 +206,7 @@ def camera_pose(points) -> tuple[list[float], list[float]]:
     radius = max(float(np.max(np.linalg.norm(points - target, axis=1))), 0.15)
     flat = (high[2] - low[2]) < 0.2 * max(high[0] - low[0], high[1] - low[1], 1e-9)
     direction = np.array([0.0, -0.5, 1.0]) if flat else np.array([1.0, -1.3, 0.7])
-    camera = target + 2.6 * radius * direction / np.linalg.norm(direction)
+    camera = target + (2.6 if flat else 1.9) * radius * direction / np.linalg.norm(direction)
     return camera.tolist(), target.tolist()
 
 
