@@ -166,32 +166,14 @@ def add_tracking_loop(
         builder.Connect(trajectory.GetOutputPort("desired_acceleration"),
                         controller.GetInputPort("desired_acceleration"))
 
-    shaping = None
     torque = controller.GetOutputPort("control")
     if break_at == "control":
         builder.ExportOutput(torque, "loop_output")
         torque = _loop_input(builder, n)
-    if control_is_acceleration:
-        shaping = builder.AddSystem(InertiaShaping(controller_plant or plant, inertia_scale,
-                                                   gravity_feedforward=gravity_feedforward))
-        builder.Connect(measured, shaping.get_estimated_state_input_port())
-        builder.Connect(torque, shaping.get_control_input_port())
-        torque = shaping.get_generalized_force_output_port()
-    feedforward = None
-    if gravity_feedforward and not control_is_acceleration:
-        feedforward = builder.AddSystem(InverseDynamics(
-            controller_plant or plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation))
-        feedforward.set_name("gravity_feedforward")
-        builder.Connect(measured, feedforward.get_input_port_estimated_state())
-        gravity = feedforward.get_output_port_generalized_force()
-        if inertia_scale != 1.0:
-            scale = builder.AddSystem(Gain(inertia_scale, n))
-            builder.Connect(gravity, scale.get_input_port())
-            gravity = scale.get_output_port()
-        total = builder.AddSystem(Adder(2, n))
-        builder.Connect(torque, total.get_input_port(0))
-        builder.Connect(gravity, total.get_input_port(1))
-        torque = total.get_output_port()
+    shaping, feedforward, torque = add_torque_path(
+        builder, torque, measured, controller_plant or plant,
+        control_is_acceleration=control_is_acceleration, inertia_scale=inertia_scale,
+        gravity_feedforward=gravity_feedforward)
     hold = None
     if control_period_s > 0:
         hold = builder.AddSystem(ZeroOrderHold(control_period_s, n))
@@ -244,6 +226,46 @@ def add_tracking_loop(
             logger.set_name(f"log_{name}")
             loop.loggers[name] = logger
     return loop
+
+
+def add_torque_path(builder: DiagramBuilder, control, estimated_state, controller_plant, *,
+                    control_is_acceleration: bool, inertia_scale: float = 1.0,
+                    gravity_feedforward: bool = False):
+    """Adds what turns a controller's ``control`` output port into joint torques: ``tau =
+    M_hat(q) u (+ g_hat(q))`` (``InertiaShaping``) for an acceleration-level law, ``u (+
+    g_hat(q))`` for a torque controller (Drake's ``InverseDynamics`` in gravity-compensation
+    mode and an ``Adder``), ``M_hat`` and ``g_hat`` those of ``controller_plant`` scaled by
+    ``inertia_scale``, at the ``estimated_state`` port's ``q``. The same path serves the
+    simulated loop and a controller that drives a robot (``assembly.drive``).
+
+    Returns:
+        ``(shaping, feedforward, torque)``: the ``InertiaShaping`` (or None), the
+        ``InverseDynamics`` of a torque controller's feedforward (or None), the torque port.
+    """
+    n = controller_plant.num_velocities()
+    shaping = feedforward = None
+    torque = control
+    if control_is_acceleration:
+        shaping = builder.AddSystem(InertiaShaping(controller_plant, inertia_scale,
+                                                   gravity_feedforward=gravity_feedforward))
+        builder.Connect(estimated_state, shaping.get_estimated_state_input_port())
+        builder.Connect(torque, shaping.get_control_input_port())
+        torque = shaping.get_generalized_force_output_port()
+    elif gravity_feedforward:
+        feedforward = builder.AddSystem(InverseDynamics(
+            controller_plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation))
+        feedforward.set_name("gravity_feedforward")
+        builder.Connect(estimated_state, feedforward.get_input_port_estimated_state())
+        gravity = feedforward.get_output_port_generalized_force()
+        if inertia_scale != 1.0:
+            scale = builder.AddSystem(Gain(inertia_scale, n))
+            builder.Connect(gravity, scale.get_input_port())
+            gravity = scale.get_output_port()
+        total = builder.AddSystem(Adder(2, n))
+        builder.Connect(torque, total.get_input_port(0))
+        builder.Connect(gravity, total.get_input_port(1))
+        torque = total.get_output_port()
+    return shaping, feedforward, torque
 
 
 def _check_arguments(plant, controller, trajectory, friction, sensors, disturbance,

@@ -19,7 +19,7 @@ from satrise_drake.cli.prog import PROG
 
 # The command modules, in the order of the help text.
 COMMANDS = ("simulate", "compare", "robustness", "margins", "design", "sweep", "tune", "region",
-            "urdf", "screenshot", "scenarios")
+            "urdf", "screenshot", "scenarios", "robot", "drive")
 
 
 def _terminate(signum, frame):

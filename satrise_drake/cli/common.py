@@ -20,7 +20,9 @@ from satrise_drake.assembly.scenario import (
     load_scenario,
     shipped_scenarios,
 )
+from satrise_drake.assembly.driver_messages import DEFAULT_LCM_URL, DriverChannels
 from satrise_drake.assembly.yaml_files import yaml_value
+from satrise_drake.runs.drive import DriveSettings
 from satrise_drake.cli.prog import PROG
 
 
@@ -197,6 +199,35 @@ def out_option(command, what: str = "output folder") -> None:
 
 def quiet(command) -> None:
     command.add_argument("--quiet", action="store_true", help="no progress output")
+
+
+def lcm_options(command) -> None:
+    """Where a robot and its controller meet: the LCM URL, the channels, the period."""
+    command.add_argument("--lcm-url", default=None, metavar="URL",
+                         help=f"the LCM URL (default {DEFAULT_LCM_URL}: UDP multicast on this "
+                              "machine; memq:// within one process)")
+    command.add_argument("--status-channel", default=DriverChannels.status, metavar="NAME",
+                         help=f"the status channel (default {DriverChannels.status})")
+    command.add_argument("--command-channel", default=DriverChannels.command, metavar="NAME",
+                         help=f"the command channel (default {DriverChannels.command})")
+    command.add_argument("--period", type=positive_float, default=None, metavar="S",
+                         help="the control period [s] when the scenario has none (default "
+                              "0.001)")
+
+
+def lcm_settings(args, url: str | None = None):
+    """``runs.drive.DriveSettings`` of the LCM options (``url`` when they give none)."""
+    return DriveSettings(lcm_url=args.lcm_url or url or DEFAULT_LCM_URL,
+                         channels=DriverChannels(args.status_channel, args.command_channel))
+
+
+def with_period(args, scenario: Scenario) -> Scenario:
+    """``scenario`` with ``--period`` as its control period, or 1 ms if it has none."""
+    if args.period is not None:
+        return apply_overrides(scenario, {"control_period_s": args.period})
+    if scenario.control_period_s <= 0:
+        return apply_overrides(scenario, {"control_period_s": 0.001})
+    return scenario
 
 
 # ----- the parser and the limits ---------------------------------------------------------------

@@ -11,9 +11,13 @@ from satrise_drake.runs.run import Run
 RUN_FILES = ("summary.json", "log.npz", "tracking_error.png", "torque.png")
 
 
-def write_run(run: Run, out_dir: str, torque_limits_nm) -> dict[str, str]:
-    """Writes ``RUN_FILES`` of ``run`` into ``out_dir`` atomically; returns their paths."""
+def write_run(run: Run, out_dir: str, torque_limits_nm, extra=None) -> dict[str, str]:
+    """Writes ``RUN_FILES`` of ``run`` into ``out_dir`` atomically; returns their paths.
+    ``extra(folder)``, if given, writes more files into the same folder first (a driven
+    run's timing)."""
     with atomic_output_dir(out_dir) as staging:
+        if extra is not None:
+            extra(staging)
         write_npz(os.path.join(staging, "log.npz"), run.to_npz_dict())
         plot_tracking_error(run, os.path.join(staging, "tracking_error.png"))
         plot_torque(run, os.path.join(staging, "torque.png"), torque_limits_nm)

@@ -198,14 +198,35 @@ def _collect(experiment: Experiment, scenario: Scenario, simulator: Simulator, d
         elif name not in ("state", "desired_state", "control", "torque"):
             # The controller's other outputs, as its spec unpacks them.
             arrays.update(spec.unpack(name, log.data().T.copy(), n))
+    controller = loop.controller
+    switches = (spec.switch_counts(controller, controller.GetMyContextFromRoot(context))
+                if spec.switch_counts else None)
+    summary, failure = summarize(scenario, experiment.controller_name, t, arrays,
+                                 float(context.get_time()), wall, switches, failure)
+    integrator = simulator.get_integrator()
+    stats = {
+        "requested_duration_s": duration,
+        "integrator_steps": integrator.get_num_steps_taken(),
+        "derivative_evaluations": integrator.get_num_derivative_evaluations(),
+        "step_size_rejections": integrator.get_num_step_shrinkages_from_error_control(),
+        "smallest_step_s": integrator.get_smallest_adapted_step_size_taken(),
+        "largest_step_s": integrator.get_largest_step_size_taken(),
+    }
+    return Run(summary=summary, t=t, arrays=arrays, stats=stats, failure=failure)
+
+
+def summarize(scenario: Scenario, controller: str, t: np.ndarray, arrays: dict, end_time: float,
+              wall: float, switches, failure: str | None) -> tuple[Summary, str | None]:
+    """The ``Summary`` of a recorded run (``arrays`` by ``ARRAY_DOC``'s names, at least ``q``,
+    ``qdot``, ``e1``, ``u``, ``tau``) that ended at ``end_time`` after ``wall`` seconds, and the
+    failure (``failure``, or what the arrays show: a non-finite signal, an overflowed RMS).
+    A driven run (``runs.drive``) is summarised alike."""
+    n = arrays["q"].shape[1]
     all_finite = failure is None and all(np.all(np.isfinite(a)) for a in arrays.values())
     if failure is None and not all_finite:
         failure = "a recorded signal became non-finite"
-
     e1_deg = np.degrees(arrays["e1"])
     tau = arrays["tau"]
-    # Where the run ended (the last logged sample may lie up to one log period before).
-    end_time = float(context.get_time())
     try:
         mask = steady_state_mask(t, scenario.steady_state_from_s)
     except ValueError:  # the run ended before its steady state: no figures to form
@@ -218,12 +239,8 @@ def _collect(experiment: Experiment, scenario: Scenario, simulator: Simulator, d
                                and np.all(np.isfinite(rms_torque))):
             all_finite = False
             failure = "a steady-state RMS overflowed (the signals are finite, their squares not)"
-    controller = loop.controller
-    switches = (spec.switch_counts(controller, controller.GetMyContextFromRoot(context))
-                if spec.switch_counts else None)
-    integrator = simulator.get_integrator()
     summary = Summary(
-        controller=experiment.controller_name,
+        controller=controller,
         scenario=scenario.name,
         duration_s=end_time,
         steady_state_from_s=scenario.steady_state_from_s,
@@ -238,15 +255,7 @@ def _collect(experiment: Experiment, scenario: Scenario, simulator: Simulator, d
         max_abs_control=_floats(np.max(np.abs(arrays["u"]), axis=0)),
         limits_crossed=limits_crossed(t, arrays["q"], arrays["qdot"], scenario.model_facts()),
     )
-    stats = {
-        "requested_duration_s": duration,
-        "integrator_steps": integrator.get_num_steps_taken(),
-        "derivative_evaluations": integrator.get_num_derivative_evaluations(),
-        "step_size_rejections": integrator.get_num_step_shrinkages_from_error_control(),
-        "smallest_step_s": integrator.get_smallest_adapted_step_size_taken(),
-        "largest_step_s": integrator.get_largest_step_size_taken(),
-    }
-    return Run(summary=summary, t=t, arrays=arrays, stats=stats, failure=failure)
+    return summary, failure
 
 
 def limits_crossed(t: np.ndarray, q: np.ndarray, qdot: np.ndarray, facts) -> list[str]:

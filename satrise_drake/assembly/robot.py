@@ -1,0 +1,122 @@
+"""The robot side of a driven run: a scenario's arm behind Drake's driver messages.
+
+It stands in for a robot, so it knows nothing of the controller::
+
+    IIWA_COMMAND --> CommandGuard --applied_torque--> plant <-- friction + disturbance
+      (LCM)          (clamp, hold-off,                  |
+                      fresh or stale)                   v
+                                                 sensors (encoder, estimate)
+                                                        |
+    IIWA_STATUS <-- LcmPublisherSystem <-- IiwaStatusSender (measured q, estimated q',
+      (LCM)         (every period)                         commanded and applied torque)
+
+At each period ``t_k`` the guard takes the newest command (the answer to the status of
+``t_{k-1}``, if it came in time) and holds it, clamped, until ``t_{k+1}``; then the status of
+``t_k`` is published: a real arm's driver loop (the command of one cycle is applied at the
+next).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from drake import lcmt_iiwa_status
+from pydrake.manipulation import IiwaStatusSender
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.lcm import LcmPublisherSystem
+from pydrake.systems.primitives import Adder, ConstantVectorSource, Demultiplexer
+
+from satrise_drake.assembly.driver_messages import (
+    DriverChannels,
+    Inbox,
+    decode_command,
+    drain,
+)
+from satrise_drake.assembly.experiment import make_disturbance, make_sensors
+from satrise_drake.assembly.scenario import Scenario
+from satrise_drake.systems.command_guard import CommandGuard
+from satrise_drake.systems.friction import JointFriction
+
+# Without a command for this many periods the robot applies zero torque.
+HOLD_OFF_PERIODS = 5
+
+
+@dataclass
+class Robot:
+    """The robot's diagram and the systems a run reads."""
+
+    diagram: Diagram
+    plant: object
+    guard: CommandGuard
+    inbox: Inbox
+    period_s: float
+
+    def counts(self, context):
+        return self.guard.counts(self.guard.GetMyContextFromRoot(context))
+
+
+def build_robot(scenario: Scenario, lcm, *, channels: DriverChannels = DriverChannels(),
+                hold_off_s: float | None = None, on_hold=None) -> Robot:
+    """The robot of ``scenario`` (its plant, friction, disturbance and sensors; no
+    controller) on ``lcm`` (a ``DrakeLcm``), status every ``scenario.control_period_s``.
+
+    Raises:
+        ValueError: the scenario is continuous (a robot's driver has a period).
+    """
+    period = scenario.control_period_s
+    if period <= 0:
+        raise ValueError("the robot needs a control period: set the scenario's "
+                         "'control_period_s' (0.001 for 1 kHz)")
+    builder = DiagramBuilder()
+    plant = scenario.load_arm(builder)
+    n = plant.num_velocities()
+    inbox = Inbox(lcm, channels.command)
+
+    def receive():
+        drain(lcm)
+        data = inbox.take()
+        return decode_command(data) if data is not None else None
+
+    guard = builder.AddSystem(CommandGuard(
+        n, period, scenario.actuator_limits_nm,
+        HOLD_OFF_PERIODS * period if hold_off_s is None else hold_off_s, receive,
+        on_hold=on_hold))
+    guard.set_name("command_guard")
+    builder.Connect(guard.get_applied_torque_output_port(), plant.get_actuation_input_port())
+    state = plant.get_state_output_port()
+    forces = [builder.AddSystem(JointFriction(scenario.friction, num_joints=n))]
+    builder.Connect(state, forces[0].get_state_input_port())
+    force_ports = [forces[0].get_generalized_force_output_port()]
+    disturbance = make_disturbance(scenario)
+    if disturbance is not None:
+        builder.AddSystem(disturbance)
+        force_ports.append(disturbance.GetOutputPort("generalized_force"))
+    if len(force_ports) == 1:
+        builder.Connect(force_ports[0], plant.get_applied_generalized_force_input_port())
+    else:
+        total = builder.AddSystem(Adder(len(force_ports), n))
+        for i, port in enumerate(force_ports):
+            builder.Connect(port, total.get_input_port(i))
+        builder.Connect(total.get_output_port(), plant.get_applied_generalized_force_input_port())
+    measured = state
+    for sensor in make_sensors(scenario):
+        builder.AddSystem(sensor)
+        builder.Connect(measured, sensor.get_state_input_port())
+        measured = sensor.get_state_output_port()
+    split = builder.AddSystem(Demultiplexer([n, n]))
+    builder.Connect(measured, split.get_input_port())
+    sender = builder.AddSystem(IiwaStatusSender(n))
+    zeros = builder.AddSystem(ConstantVectorSource(np.zeros(n))).get_output_port()
+    builder.Connect(split.get_output_port(0), sender.get_position_measured_input_port())
+    builder.Connect(split.get_output_port(0), sender.get_position_commanded_input_port())
+    builder.Connect(split.get_output_port(1), sender.get_velocity_estimated_input_port())
+    builder.Connect(guard.get_commanded_torque_output_port(),
+                    sender.get_torque_commanded_input_port())
+    builder.Connect(guard.get_applied_torque_output_port(),
+                    sender.get_torque_measured_input_port())
+    builder.Connect(zeros, sender.get_torque_external_input_port())
+    publisher = builder.AddSystem(LcmPublisherSystem.Make(
+        channels.status, lcmt_iiwa_status, lcm, publish_period=period, use_cpp_serializer=True))
+    builder.Connect(sender.get_output_port(), publisher.get_input_port())
+    return Robot(builder.Build(), plant, guard, inbox, period)

@@ -1,0 +1,131 @@
+"""``satrise-drake drive``: a registered controller, sampled, driving a robot over Drake's
+driver messages in wall-clock time (``runs.drive``); ``--with-robot`` starts the robot side
+as a child process for trying it on one machine."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import tempfile
+
+from satrise_drake.cli.common import (
+    ProgressBar,
+    controller_option,
+    info,
+    lcm_options,
+    lcm_settings,
+    out_option,
+    positive_float,
+    quiet,
+    run_window,
+    scenario_changes,
+    scenario_of,
+    scenario_option,
+    with_period,
+)
+from satrise_drake.outputs.files import check_output_file, check_output_path, output_lock
+from satrise_drake.outputs.report import write_run
+from satrise_drake.outputs.timing import write_timing
+from satrise_drake.runs.drive import RobotLost, drive
+
+# How long a stopped robot child may take to write its report and exit [s].
+CHILD_EXIT_S = 30.0
+
+
+def add_parser(commands):
+    command = commands.add_parser(
+        "drive", help="a controller driving a robot over Drake's driver messages (LCM)")
+    scenario_option(command)
+    controller_option(command)
+    run_window(command)
+    scenario_changes(command)
+    lcm_options(command)
+    command.add_argument("--watchdog", type=positive_float, default=None, metavar="S",
+                         help="stop (zero torque, exit 1) when no status came for this long "
+                              "(default 20 control periods)")
+    command.add_argument("--lcm-log", metavar="FILE", default=None,
+                         help="record every status received and command sent to this LCM log")
+    command.add_argument("--with-robot", action="store_true",
+                         help="start the robot side (satrise-drake robot) as a child process on "
+                              "a private LCM port, and stop it after")
+    out_option(command)
+    quiet(command)
+    return command
+
+
+@contextlib.contextmanager
+def robot_child(args, url: str, report: str):
+    """``satrise-drake robot`` for the same scenario as a child process on ``url``; stopped
+    (SIGINT: it writes ``report`` and exits) when the block ends."""
+    command = [sys.executable, "-m", "satrise_drake.cli", "robot", "--scenario", args.scenario,
+               "--lcm-url", url, "--status-channel", args.status_channel, "--command-channel",
+               args.command_channel, "--report", report, "--quiet"]
+    for path, value in getattr(args, "set", None) or []:
+        command += ["--set", f"{path}={json.dumps(value)}"]
+    if args.period is not None:
+        command += ["--period", repr(args.period)]
+    child = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        yield child
+    finally:
+        if child.poll() is None:
+            child.send_signal(signal.SIGINT)
+        try:
+            child.wait(timeout=CHILD_EXIT_S)
+        except subprocess.TimeoutExpired:
+            child.kill()
+            child.wait()
+
+
+def private_url() -> str:
+    """A multicast group and port of this machine's loopback for one robot and controller."""
+    rng = random.SystemRandom()
+    return (f"udpm://239.{rng.randint(200, 254)}.{rng.randint(1, 254)}.{rng.randint(1, 254)}:"
+            f"{rng.randint(20000, 60000)}?ttl=0")
+
+
+def run(args) -> int:
+    out = check_output_path(args.out)
+    log_file = check_output_file(args.lcm_log, "LCM log file") if args.lcm_log else ""
+    scenario = with_period(args, scenario_of(args))
+    settings = lcm_settings(args, private_url() if args.with_robot else None)
+    settings.watchdog_s, settings.lcm_log = args.watchdog, log_file
+    robot = None
+    with output_lock(out), tempfile.TemporaryDirectory() as scratch:
+        report = os.path.join(scratch, "robot.json")
+        with (robot_child(args, settings.lcm_url, report) if args.with_robot
+              else contextlib.nullcontext()) as child:
+            try:
+                result = drive(scenario, args.controller, settings,
+                               progress=None if args.quiet else ProgressBar())
+            except RobotLost as lost:
+                detail = ""
+                if child is not None and child.poll() is not None:
+                    tail = child.stderr.read().decode(errors="replace").strip().splitlines()
+                    detail = f" (the robot exited {child.returncode}" + (
+                        f": {tail[-1][:160]})" if tail else ")")
+                info(f"error: {lost}{detail}")
+                return 1
+        if args.with_robot and os.path.isfile(report):
+            with open(report) as f:
+                robot = json.load(f)
+        write_run(result.run, out, scenario.torque_limits_nm, extra=lambda folder: write_timing(
+            folder, result.timing, robot, {"lcm_url": settings.lcm_url,
+                                           "status_channel": settings.channels.status,
+                                           "command_channel": settings.channels.command,
+                                           "lcm_log": log_file or None}))
+    print(json.dumps(result.run.summary.to_dict(), indent=2))
+    t = result.timing.summary()
+    if not args.quiet:
+        info(f"{t['samples']} samples; status period median {1e3 * t['status_period_s']['median']:.3f} "
+             f"ms, p99 {1e3 * t['status_period_s']['p99']:.3f} ms; status to command median "
+             f"{1e3 * t['status_to_command_s']['median']:.3f} ms, p99 "
+             f"{1e3 * t['status_to_command_s']['p99']:.3f} ms; {t['missed_statuses']} missed"
+             + (f"; the robot applied {robot['stale']} stale commands of "
+                f"{robot['fresh'] + robot['stale']}" if robot else "") + f"; wrote {args.out}")
+    return 0

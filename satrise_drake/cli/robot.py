@@ -1,0 +1,69 @@
+"""``satrise-drake robot``: a scenario's arm simulated in wall-clock time behind Drake's
+driver messages, standing in for a robot (``runs.robot``)."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from satrise_drake.cli.common import (
+    info,
+    lcm_options,
+    lcm_settings,
+    positive_float,
+    quiet,
+    scenario_changes,
+    scenario_of,
+    scenario_option,
+    with_period,
+)
+from satrise_drake.outputs.files import atomic_write_text, check_output_file
+from satrise_drake.runs.robot import run_robot
+
+
+def add_parser(commands):
+    command = commands.add_parser(
+        "robot", help="a scenario's arm in wall-clock time behind Drake's driver messages")
+    scenario_option(command)
+    scenario_changes(command)
+    lcm_options(command)
+    command.add_argument("--hold-off", type=positive_float, default=None, metavar="S",
+                         help="with no command for this long, apply zero torque (default 5 "
+                              "control periods)")
+    command.add_argument("--duration", type=positive_float, default=None, metavar="S",
+                         help="stop after this much of the robot's time (default: run until "
+                              "interrupted)")
+    command.add_argument("--report", metavar="FILE.json", default=None,
+                         help="write what the robot did (commands fresh, stale, refused, "
+                              "held off) to this file when it stops")
+    quiet(command)
+    return command
+
+
+def run(args) -> int:
+    report_path = check_output_file(args.report, "report file") if args.report else None
+    scenario = with_period(args, scenario_of(args, window=False))
+    settings = lcm_settings(args)
+
+    def ready() -> None:
+        print(f"robot: ready: {scenario.num_joints} joints, status every "
+              f"{scenario.control_period_s * 1e3:g} ms on {settings.lcm_url} "
+              f"{settings.channels.status!r}, commands on {settings.channels.command!r}",
+              flush=True)
+
+    def hold(t: float, holding: bool) -> None:
+        if not args.quiet or holding:
+            print(f"robot: {'no command: applying zero torque' if holding else 'commanded'} "
+                  f"from t = {t:.3f} s", file=sys.stderr, flush=True)
+
+    report = run_robot(scenario, lcm_url=settings.lcm_url, channels=settings.channels,
+                       hold_off_s=args.hold_off,
+                       duration_s=args.duration if args.duration else float("inf"),
+                       on_ready=ready, on_hold=hold)
+    if report_path:
+        atomic_write_text(report_path, json.dumps(report.to_dict(), indent=2) + "\n")
+    info(f"robot: stopped ({report.stopped}) at t = {report.duration_s:.3f} s: "
+         f"{report.fresh} fresh and {report.stale} stale commands applied, "
+         f"{report.held_off} periods held off, {report.rejected} refused, "
+         f"{report.clamped} clamped; real-time factor {report.real_time_factor:.3f}")
+    return 0
