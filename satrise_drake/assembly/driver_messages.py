@@ -65,6 +65,24 @@ def decode_status(data: bytes) -> Status:
                   torque_measured=np.array(message.joint_torque_measured, dtype=float))
 
 
+def encode_status(utime: int, position, velocity, torque_commanded, torque_measured) -> bytes:
+    """A status as Drake's ``IiwaStatusSender`` fills it: positions measured (also given as
+    commanded and interpolated: a torque-mode robot has no position command), velocities
+    estimated, torques commanded and measured (applied), no external torque."""
+    message = lcmt_iiwa_status()
+    message.utime = int(utime)
+    position = [float(v) for v in position]
+    n = message.num_joints = len(position)
+    message.joint_position_measured = position
+    message.joint_position_commanded = position
+    message.joint_position_ipo = position
+    message.joint_velocity_estimated = [float(v) for v in velocity]
+    message.joint_torque_commanded = [float(v) for v in torque_commanded]
+    message.joint_torque_measured = [float(v) for v in torque_measured]
+    message.joint_torque_external = [0.0] * n
+    return message.encode()
+
+
 def encode_command(utime: int, position, torque) -> bytes:
     """A torque-mode command (its positions are the measured ones, ignored in that mode)."""
     message = lcmt_iiwa_command()

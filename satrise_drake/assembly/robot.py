@@ -7,25 +7,22 @@ It stands in for a robot, so it knows nothing of the controller::
                       fresh or stale)                   v
                                                  sensors (encoder, estimate)
                                                         |
-    IIWA_STATUS <-- LcmPublisherSystem <-- IiwaStatusSender (measured q, estimated q',
-      (LCM)         (every period)                         commanded and applied torque)
+    IIWA_STATUS <-- the driver's tick (runs.robot) <-- measured_state, commanded and
+      (LCM)         encode_status, every period         applied torque
 
-At each period ``t_k`` the guard takes the newest command (the answer to the status of
-``t_{k-1}``, if it came in time) and holds it, clamped, until ``t_{k+1}``; then the status of
-``t_k`` is published: a real arm's driver loop (the command of one cycle is applied at the
-next).
+The diagram has no LCM publisher: a driver publishes at its clock's tick, so the run
+(``runs.robot``) publishes the status of ``t_k`` when the wall clock reaches ``t_k`` and
+only then computes the period to ``t_{k+1}``. At ``t_k`` the guard takes the newest command
+(the answer to the status of ``t_{k-1}``, if it came in time) and holds it, clamped, until
+``t_{k+1}``: a real arm's driver loop (the command of one cycle is applied at the next).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-from drake import lcmt_iiwa_status
-from pydrake.manipulation import IiwaStatusSender
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.lcm import LcmPublisherSystem
-from pydrake.systems.primitives import Adder, ConstantVectorSource, Demultiplexer
+from pydrake.systems.primitives import Adder
 
 from satrise_drake.assembly.driver_messages import (
     DriverChannels,
@@ -44,7 +41,8 @@ HOLD_OFF_PERIODS = 5
 
 @dataclass
 class Robot:
-    """The robot's diagram and the systems a run reads."""
+    """The robot's diagram (outputs ``measured_state``, ``commanded_torque``,
+    ``applied_torque``) and the systems a run reads."""
 
     diagram: Diagram
     plant: object
@@ -56,14 +54,16 @@ class Robot:
         return self.guard.counts(self.guard.GetMyContextFromRoot(context))
 
 
-def build_robot(scenario: Scenario, lcm, *, channels: DriverChannels = DriverChannels(),
+def build_robot(scenario: Scenario, lcm, *, channels: DriverChannels | None = None,
                 hold_off_s: float | None = None, on_hold=None) -> Robot:
     """The robot of ``scenario`` (its plant, friction, disturbance and sensors; no
-    controller) on ``lcm`` (a ``DrakeLcm``), status every ``scenario.control_period_s``.
+    controller), its commands from ``lcm`` (a ``DrakeLcm``), every
+    ``scenario.control_period_s``.
 
     Raises:
         ValueError: the scenario is continuous (a robot's driver has a period).
     """
+    channels = channels or DriverChannels()
     period = scenario.control_period_s
     if period <= 0:
         raise ValueError("the robot needs a control period: set the scenario's "
@@ -104,19 +104,7 @@ def build_robot(scenario: Scenario, lcm, *, channels: DriverChannels = DriverCha
         builder.AddSystem(sensor)
         builder.Connect(measured, sensor.get_state_input_port())
         measured = sensor.get_state_output_port()
-    split = builder.AddSystem(Demultiplexer([n, n]))
-    builder.Connect(measured, split.get_input_port())
-    sender = builder.AddSystem(IiwaStatusSender(n))
-    zeros = builder.AddSystem(ConstantVectorSource(np.zeros(n))).get_output_port()
-    builder.Connect(split.get_output_port(0), sender.get_position_measured_input_port())
-    builder.Connect(split.get_output_port(0), sender.get_position_commanded_input_port())
-    builder.Connect(split.get_output_port(1), sender.get_velocity_estimated_input_port())
-    builder.Connect(guard.get_commanded_torque_output_port(),
-                    sender.get_torque_commanded_input_port())
-    builder.Connect(guard.get_applied_torque_output_port(),
-                    sender.get_torque_measured_input_port())
-    builder.Connect(zeros, sender.get_torque_external_input_port())
-    publisher = builder.AddSystem(LcmPublisherSystem.Make(
-        channels.status, lcmt_iiwa_status, lcm, publish_period=period, use_cpp_serializer=True))
-    builder.Connect(sender.get_output_port(), publisher.get_input_port())
+    builder.ExportOutput(measured, "measured_state")
+    builder.ExportOutput(guard.get_commanded_torque_output_port(), "commanded_torque")
+    builder.ExportOutput(guard.get_applied_torque_output_port(), "applied_torque")
     return Robot(builder.Build(), plant, guard, inbox, period)

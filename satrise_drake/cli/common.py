@@ -10,6 +10,7 @@ import sys
 
 import yaml
 
+from satrise_drake.assembly.driver_messages import DEFAULT_LCM_URL, DriverChannels
 from satrise_drake.assembly.limits import LIMITS, Limits
 from satrise_drake.assembly.registry import DEFAULT_CONTROLLER, controller_names
 from satrise_drake.assembly.scenario import (
@@ -20,10 +21,9 @@ from satrise_drake.assembly.scenario import (
     load_scenario,
     shipped_scenarios,
 )
-from satrise_drake.assembly.driver_messages import DEFAULT_LCM_URL, DriverChannels
 from satrise_drake.assembly.yaml_files import yaml_value
-from satrise_drake.runs.drive import DriveSettings
 from satrise_drake.cli.prog import PROG
+from satrise_drake.runs.drive import DriveSettings
 
 
 class _TerminalBar:

@@ -3,9 +3,16 @@ robot over Drake's driver messages in wall-clock time, paced by the robot's stat
 
 Each status (``assembly.driver_messages``) is one sample: its measured positions and
 estimated velocities become the law's ``estimated_state``, the controller side's diagram
-(``assembly.drive``) is advanced to the status's time (the robot's clock, counted from its
-first status), and the torque ``M_hat(q) u (+ g_hat(q))`` goes back as a command answering
-that status. Nothing here keeps time of its own: a late status is a late sample.
+(``assembly.drive``) samples at the status's time (the robot's clock, counted from its first
+status), and the torque ``M_hat(q) u (+ g_hat(q))`` goes back as a command answering that
+status. Nothing here keeps time of its own: a late status is a late sample.
+
+The sample is the law's own sampled update (the handler its periodic event calls in
+``simulate``), run on demand as Drake's forced event (``ExecuteForcedEvents``): the same
+numbers as a Simulator advanced over the period, for about a third less time per sample
+(no integrator steps). When statuses were missed (the robot's clock jumped more than one
+period), the law samples once per period of the gap on the newest measurement, as the
+Simulator would.
 
 Safety: a torque that is not finite is never sent (zero torque is, and the run stops);
 with no status for ``watchdog_s`` the run sends zero torque and stops (``RobotLost``); an
@@ -25,7 +32,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.lcm import DrakeLcm
-from pydrake.systems.analysis import Simulator
 
 from satrise_drake.assembly.drive import build_drive_controller
 from satrise_drake.assembly.driver_messages import (
@@ -38,6 +44,7 @@ from satrise_drake.assembly.driver_messages import (
 )
 from satrise_drake.assembly.registry import controller_spec
 from satrise_drake.assembly.scenario import Scenario
+from satrise_drake.runs.realtime import collector_paused
 from satrise_drake.runs.run import Run
 from satrise_drake.runs.simulate import summarize
 
@@ -121,7 +128,6 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
     inbox = Inbox(lcm, settings.channels.status)
     diagram = side.diagram
     context = diagram.CreateDefaultContext()
-    simulator = Simulator(diagram, context)
     estimated = diagram.GetInputPort("estimated_state")
     torque_port, control_port = diagram.GetOutputPort("torque"), diagram.GetOutputPort("control")
     desired_port = diagram.GetOutputPort("desired_state")
@@ -132,60 +138,70 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
         if record is not None:
             record.Publish(settings.channels.command, data)
 
-    first = _wait_first(lcm, inbox, settings)
-    samples = int(duration / period) + 2
-    log = {name: np.full((samples, n), np.nan) for name in
-           ("q", "qdot", "q_desired", "qdot_desired", "u", "tau", "tau_applied")}
-    t_log = np.full(samples, np.nan)
-    periods, latency, compute = (np.full(samples, np.nan) for _ in range(3))
-    start_utime, previous_utime, previous_arrival = first.utime, None, None
-    missed, k = 0, 0
-    status, data, arrival = first, inbox.data, inbox.arrived
-    wall_start = time.perf_counter()
-    try:
-        while True:
-            begin = time.perf_counter()
-            if record is not None:
-                record.Publish(settings.channels.status, data)
-            if status.position.size != n:
-                raise ValueError(f"the robot has {status.position.size} joints, the scenario "
-                                 f"{n}")
-            t = (status.utime - start_utime) * 1e-6
-            if previous_utime is not None:
-                missed += max(0, round((status.utime - previous_utime) * 1e-6 / period) - 1)
-                periods[k] = arrival - previous_arrival
-            estimated.FixValue(context, np.concatenate([status.position, status.velocity]))
-            if k == 0:
-                context.SetTime(0.0)
-                simulator.Initialize()
-            simulator.AdvanceTo(t + 0.5 * period)  # the sample at t, not the next
-            tau = torque_port.Eval(context)
-            if not np.all(np.isfinite(tau)):
-                send(status.utime, status.position, np.zeros(n))
-                raise RobotLost(f"the controller's torque went non-finite at t = {t:.3f} s; "
-                                "sent zero torque and stopped")
-            send(status.utime, status.position, tau)
-            sent = time.perf_counter()
-            latency[k], compute[k] = sent - arrival, sent - begin
-            desired = desired_port.Eval(context)
-            t_log[k] = t
-            log["q"][k], log["qdot"][k] = status.position, status.velocity
-            log["q_desired"][k], log["qdot_desired"][k] = desired[:n], desired[n:]
-            log["u"][k], log["tau"][k] = control_port.Eval(context), tau
-            log["tau_applied"][k] = status.torque_measured
-            previous_utime, previous_arrival = status.utime, arrival
-            k += 1
-            if progress is not None and k % 250 == 0:
-                progress(t, duration)
-            if t >= duration - 0.5 * period or k >= samples:
-                break
-            data = _wait_next(lcm, inbox, watchdog, t, period, send, status)
-            arrival, status = inbox.arrived, decode_status(data)
-    except KeyboardInterrupt:
-        send(status.utime, status.position, np.zeros(n))
-        raise
-    finally:
-        del record  # the log file is closed with its LCM
+    with collector_paused():
+        first = _wait_first(lcm, inbox, settings)
+        samples = int(duration / period) + 2
+        log = {name: np.full((samples, n), np.nan) for name in
+               ("q", "qdot", "q_desired", "qdot_desired", "u", "tau", "tau_applied")}
+        t_log = np.full(samples, np.nan)
+        periods, latency, compute = (np.full(samples, np.nan) for _ in range(3))
+        start_utime, previous_utime, previous_arrival = first.utime, None, None
+        missed, k = 0, 0
+        status, data, arrival = first, inbox.data, inbox.arrived
+        wall_start = time.perf_counter()
+        try:
+            while True:
+                begin = time.perf_counter()
+                if record is not None:
+                    record.Publish(settings.channels.status, data)
+                if status.position.size != n:
+                    raise ValueError(f"the robot has {status.position.size} joints, the scenario "
+                                     f"{n}")
+                t = (status.utime - start_utime) * 1e-6
+                estimated.FixValue(context, np.concatenate([status.position, status.velocity]))
+                if previous_utime is None:
+                    context.SetTime(0.0)
+                    diagram.ExecuteInitializationEvents(context)
+                    gap = 1
+                elif status.utime <= previous_utime:
+                    send(status.utime, status.position, np.zeros(n))
+                    raise RobotLost(f"the robot's clock went back (from {previous_utime} to "
+                                    f"{status.utime} us: a restarted robot is a new run); sent "
+                                    "zero torque and stopped")
+                else:
+                    gap = max(1, round((status.utime - previous_utime) * 1e-6 / period))
+                    missed += gap - 1
+                    periods[k] = arrival - previous_arrival
+                for j in range(gap - 1, -1, -1):  # the samples of the gap, then the one at t
+                    context.SetTime(t - j * period)
+                    diagram.ExecuteForcedEvents(context, publish=False)
+                tau = torque_port.Eval(context)
+                if not np.all(np.isfinite(tau)):
+                    send(status.utime, status.position, np.zeros(n))
+                    raise RobotLost(f"the controller's torque went non-finite at t = {t:.3f} s; "
+                                    "sent zero torque and stopped")
+                send(status.utime, status.position, tau)
+                sent = time.perf_counter()
+                latency[k], compute[k] = sent - arrival, sent - begin
+                desired = desired_port.Eval(context)
+                t_log[k] = t
+                log["q"][k], log["qdot"][k] = status.position, status.velocity
+                log["q_desired"][k], log["qdot_desired"][k] = desired[:n], desired[n:]
+                log["u"][k], log["tau"][k] = control_port.Eval(context), tau
+                log["tau_applied"][k] = status.torque_measured
+                previous_utime, previous_arrival = status.utime, arrival
+                k += 1
+                if progress is not None and k % 250 == 0:
+                    progress(t, duration)
+                if t >= duration - 0.5 * period or k >= samples:
+                    break
+                data = _wait_next(lcm, inbox, watchdog, t, period, send, status)
+                arrival, status = inbox.arrived, decode_status(data)
+        except KeyboardInterrupt:
+            send(status.utime, status.position, np.zeros(n))
+            raise
+        finally:
+            record = None  # the log file is closed with its LCM
     wall = time.perf_counter() - wall_start
     t_run = t_log[:k]
     arrays = {name: values[:k] for name, values in log.items()}
@@ -221,10 +237,14 @@ def _wait_first(lcm, inbox: Inbox, settings: DriveSettings):
 def _wait_next(lcm, inbox: Inbox, watchdog: float, t: float, period: float, send,
                status) -> bytes:
     """The next status's bytes (the newest, if several came); past the watchdog, zero
-    torque is sent and ``RobotLost`` raised."""
+    torque is sent and ``RobotLost`` raised.
+
+    It polls without sleeping, one core's worth: a process woken by the socket, or by a
+    timer shortly before the status is due, answered later and less regularly on the
+    2-core machine this was measured on (``docs/lab.md``)."""
     last = inbox.arrived
     while True:
-        drain(lcm, 1)
+        drain(lcm, 0)
         data = inbox.take()
         if data is not None:
             return data

@@ -94,6 +94,9 @@ class _TrackingLaw:
             self._u_index = self.DeclareDiscreteState(np.zeros(num_joints))
             self.DeclareInitializationUnrestrictedUpdateEvent(self._InitializeSampled)
             self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._Sample)
+            # The same sample on demand (``ExecuteForcedEvents``): a driver loop samples
+            # once per status it receives (``runs.drive``), without a Simulator's steps.
+            self.DeclareForcedUnrestrictedUpdateEvent(self._Sample)
             law_state_ticket = self.xd_ticket()
         self._terms = self.DeclareCacheEntry(
             "the law's terms of this Context", ValueProducer(
