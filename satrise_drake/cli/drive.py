@@ -32,6 +32,7 @@ from satrise_drake.outputs.files import check_output_file, check_output_path, ou
 from satrise_drake.outputs.report import write_run
 from satrise_drake.outputs.timing import write_timing
 from satrise_drake.runs.drive import RobotLost, drive
+from satrise_drake.runs.replay import replay
 
 # How long a stopped robot child may take to write its report and exit [s].
 CHILD_EXIT_S = 30.0
@@ -50,6 +51,9 @@ def add_parser(commands):
                               "(default 20 control periods)")
     command.add_argument("--lcm-log", metavar="FILE", default=None,
                          help="record every status received and command sent to this LCM log")
+    command.add_argument("--replay", metavar="FILE", default=None,
+                         help="no robot: replay the LCM log of an earlier run (--lcm-log) "
+                              "through the controller into the reports, checking its commands")
     command.add_argument("--with-robot", action="store_true",
                          help="start the robot side (satrise-drake robot) as a child process on "
                               "a private LCM port, and stop it after")
@@ -90,6 +94,8 @@ def private_url() -> str:
 
 
 def run(args) -> int:
+    if args.replay:
+        return run_replay(args)
     out = check_output_path(args.out)
     log_file = check_output_file(args.lcm_log, "LCM log file") if args.lcm_log else ""
     scenario = with_period(args, scenario_of(args))
@@ -128,4 +134,32 @@ def run(args) -> int:
              f"{1e3 * t['status_to_command_s']['p99']:.3f} ms; {t['missed_statuses']} missed"
              + (f"; the robot applied {robot['stale']} stale commands of "
                 f"{robot['fresh'] + robot['stale']}" if robot else "") + f"; wrote {args.out}")
+    return 0
+
+
+def run_replay(args) -> int:
+    """``drive --replay FILE``: the reports of a recorded run, without LCM."""
+    for flag, given in (("--with-robot", args.with_robot), ("--lcm-log", args.lcm_log),
+                        ("--watchdog", args.watchdog is not None)):
+        if given:
+            raise ValueError(f"--replay reads a recorded run: {flag} does not apply")
+    path = args.replay
+    out = check_output_path(args.out)
+    scenario = with_period(args, scenario_of(args))
+    settings = lcm_settings(args)
+    with output_lock(out):
+        result = replay(scenario, args.controller, path, channels=settings.channels,
+                        duration_s=scenario.duration_s)
+        write_run(result.run, out, scenario.torque_limits_nm, extra=lambda folder: write_timing(
+            folder, result.timing, None, {
+                "replayed_from": os.path.abspath(path),
+                "status_channel": settings.channels.status,
+                "command_channel": settings.channels.command,
+                "commands_compared": result.commands_compared,
+                "max_command_difference_nm": result.max_command_difference_nm}))
+    print(json.dumps(result.run.summary.to_dict(), indent=2))
+    if not args.quiet:
+        info(f"replayed {result.run.stats['samples']} statuses; {result.commands_compared} "
+             f"commands compared, the largest difference {result.max_command_difference_nm:.3g} "
+             f"N m; wrote {args.out}")
     return 0

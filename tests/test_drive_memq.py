@@ -1,0 +1,177 @@
+"""The controller side over LCM in one process (``memq://``), against a scripted robot
+that answers each command with its next status: the watchdog, non-finite torques, the
+robot's clock, the record and its replay, and the sample on demand against the Simulator's.
+No wall-clock timing is asserted."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.lcm import DrakeLcm
+from pydrake.systems.analysis import Simulator
+
+from satrise_drake.assembly.drive import build_drive_controller
+from satrise_drake.assembly.driver_messages import (
+    DriverChannels,
+    Status,
+    decode_command,
+    encode_status,
+)
+from satrise_drake.assembly.scenario import load_scenario
+from satrise_drake.runs.drive import DriveSettings, RobotLost, drive
+from satrise_drake.runs.replay import replay
+from satrise_drake.runs.sampling import Sampler
+
+PERIOD = 1e-3
+CHANNELS = DriverChannels()
+
+
+def scenario(duration=0.2):
+    s = load_scenario("paper-experiment-hardware")
+    s.duration_s, s.steady_state_from_s = duration, 0.0
+    return s
+
+
+def states(count, n=2, amplitude=0.3):
+    """A smooth measured path: positions and velocities at each period."""
+    t = np.arange(count) * PERIOD
+    q = np.stack([amplitude * np.sin(20 * t + i) for i in range(n)], axis=1)
+    qdot = np.stack([20 * amplitude * np.cos(20 * t + i) for i in range(n)], axis=1)
+    return q, qdot
+
+
+class ScriptedRobot:
+    """Publishes status k when the command answering status k-1 arrives (inside the
+    controller's own message handling: no thread, no clock), until ``silent_after``
+    statuses; records every command."""
+
+    def __init__(self, lcm, q, qdot, *, silent_after=None, utimes=None):
+        self.lcm, self.q, self.qdot = lcm, q, qdot
+        self.utimes = utimes if utimes is not None else [round(k * PERIOD * 1e6)
+                                                         for k in range(len(q))]
+        self.limit = len(q) if silent_after is None else silent_after
+        self.sent = 0
+        self.commands = []
+        lcm.Subscribe(CHANNELS.command, self._on_command)
+
+    def publish_next(self):
+        k = self.sent
+        zeros = np.zeros(len(self.q[k]))
+        self.lcm.Publish(CHANNELS.status, encode_status(
+            self.utimes[k], self.q[k], self.qdot[k], zeros, zeros))
+        self.sent += 1
+
+    def collect(self):
+        """Handles what the controller sent last (after it stopped handling messages)."""
+        while self.lcm.HandleSubscriptions(0) > 0:
+            pass
+
+    def _on_command(self, data):
+        utime, torque = decode_command(data)
+        self.commands.append((utime, torque))
+        if utime == self.utimes[self.sent - 1] and self.sent < self.limit:
+            self.publish_next()
+
+
+def drive_scripted(robot, lcm, duration=0.2, **settings):
+    return drive(scenario(duration), "saturated-rise",
+                 DriveSettings(lcm_url="memq://", **settings), lcm=lcm,
+                 on_listening=robot.publish_next)
+
+
+def test_the_robot_going_silent_stops_the_controller_with_zero_torque_sent():
+    lcm = DrakeLcm("memq://")
+    robot = ScriptedRobot(lcm, *states(300), silent_after=40)
+    with pytest.raises(RobotLost, match=r"the watchdog is 20 ms, 20 periods\); sent zero"):
+        drive_scripted(robot, lcm)
+    robot.collect()
+    answered = [c for c in robot.commands if np.any(c[1] != 0.0)]
+    assert len(answered) == 40  # every status answered with the law's torque
+    last_utime, last_torque = robot.commands[-1]
+    assert last_utime == robot.utimes[39] and np.all(last_torque == 0.0)
+
+
+def test_a_non_finite_torque_is_never_sent():
+    lcm = DrakeLcm("memq://")
+    q, qdot = states(300)
+    q[25, 1] = math.nan  # a corrupt measurement: the law's torque is NaN
+    robot = ScriptedRobot(lcm, q, qdot)
+    with pytest.raises(RobotLost, match="torque went non-finite at t = 0.025 s; sent zero"):
+        drive_scripted(robot, lcm)
+    robot.collect()
+    torques = np.array([c[1] for c in robot.commands])
+    assert np.all(np.isfinite(torques))
+    assert len(robot.commands) == 26 and np.all(torques[-1] == 0.0)
+    assert np.all(np.abs(torques[:-1]).sum(axis=1) > 0.0)
+
+
+def test_a_clock_that_goes_back_is_a_new_robot():
+    lcm = DrakeLcm("memq://")
+    utimes = [round(k * PERIOD * 1e6) for k in range(300)]
+    utimes[10] = utimes[8]
+    robot = ScriptedRobot(lcm, *states(300), utimes=utimes)
+    with pytest.raises(RobotLost, match=r"clock went back \(from 9000 to 8000 us"):
+        drive_scripted(robot, lcm)
+    robot.collect()
+    assert np.all(robot.commands[-1][1] == 0.0)
+
+
+def test_a_robot_of_another_joint_count_is_refused_before_any_command():
+    lcm = DrakeLcm("memq://")
+    q, qdot = states(10, n=3)
+    robot = ScriptedRobot(lcm, q, qdot)
+    with pytest.raises(ValueError, match="the robot has 3 joints, the scenario 2"):
+        drive(scenario(), "saturated-rise", DriveSettings(lcm_url="memq://"), lcm=lcm,
+              on_listening=robot.publish_next)
+    assert robot.commands == []
+
+
+def test_a_recorded_run_replays_to_the_same_commands_and_log(tmp_path):
+    lcm = DrakeLcm("memq://")
+    robot = ScriptedRobot(lcm, *states(301))
+    log_file = str(tmp_path / "run.lcmlog")
+    result = drive_scripted(robot, lcm, duration=0.3, lcm_log=log_file)
+    assert result.run.stats["samples"] == 301
+    again = replay(scenario(0.3), "saturated-rise", log_file)
+    assert again.commands_compared == 301
+    assert again.max_command_difference_nm == 0.0
+    for name in ("q", "qdot", "q_desired", "u", "tau"):
+        np.testing.assert_array_equal(again.run.arrays[name], result.run.arrays[name])
+    # The log's time stamps give the timing: each command after its status.
+    assert np.all(again.timing.status_to_command_s >= 0.0)
+    assert again.run.summary.rms_error_deg == result.run.summary.rms_error_deg
+
+
+def test_replay_refuses_a_file_that_is_not_an_lcm_log(tmp_path):
+    bad = tmp_path / "notes.txt"
+    bad.write_text("not a log\n" * 10)
+    with pytest.raises(ValueError, match="not an LCM log"):
+        replay(scenario(), "saturated-rise", str(bad))
+
+
+@pytest.mark.parametrize("controller", ["saturated-rise", "pid-antiwindup", "adaptive-bounded"])
+def test_the_sample_on_demand_is_the_simulators_sample(controller):
+    """One status per period and one missed (a gap of two periods): the forced-event sample
+    gives the torques a Simulator advanced over the same periods gives (to the rounding of
+    a sample's time: the robot's clock in microseconds against ``k * period``)."""
+    side = build_drive_controller(scenario(), controller)
+    q, qdot = states(60, amplitude=0.005)
+    keep = [k for k in range(60) if k != 30]  # status 30 never came
+    sampler = Sampler(side, len(keep))
+    forced = [sampler.torque(Status(k * PERIOD, round(k * PERIOD * 1e6), q[k], qdot[k],
+                                    np.zeros(2), np.zeros(2))) for k in keep]
+    assert sampler.missed == 1
+
+    reference = build_drive_controller(scenario(), controller).diagram
+    context = reference.CreateDefaultContext()
+    simulator = Simulator(reference, context)
+    port = reference.GetInputPort("estimated_state")
+    torques = []
+    for k in keep:
+        port.FixValue(context, np.concatenate([q[k], qdot[k]]))
+        if k == 0:
+            simulator.Initialize()
+        simulator.AdvanceTo((k + 0.5) * PERIOD)
+        torques.append(reference.GetOutputPort("torque").Eval(context).tolist())
+    np.testing.assert_allclose(np.array(forced), np.array(torques), rtol=1e-12, atol=1e-12)
+    assert np.all(np.ptp(np.array(forced), axis=0) > 0.0)  # not held at a limit
