@@ -19,8 +19,10 @@ from satrise_drake.assembly.driver_messages import (
 )
 from satrise_drake.assembly.scenario import load_scenario
 from satrise_drake.runs.drive import DriveSettings, RobotLost, drive
+from satrise_drake.runs.lockstep import lockstep
 from satrise_drake.runs.replay import replay
 from satrise_drake.runs.sampling import Sampler
+from satrise_drake.runs.simulate import simulate
 
 PERIOD = 1e-3
 CHANNELS = DriverChannels()
@@ -175,3 +177,16 @@ def test_the_sample_on_demand_is_the_simulators_sample(controller):
         torques.append(reference.GetOutputPort("torque").Eval(context).tolist())
     np.testing.assert_allclose(np.array(forced), np.array(torques), rtol=1e-12, atol=1e-12)
     assert np.all(np.ptp(np.array(forced), axis=0) > 0.0)  # not held at a limit
+
+
+@pytest.mark.slow
+def test_the_two_sides_in_lockstep_are_the_simulations_loop_and_the_delay_costs_error():
+    """Robot and controller over their messages, stepped, the paper's 30 s: with each command
+    applied from its own sample, the steady state tracks as ``simulate``'s does (within 3 %;
+    measured 0.4 and 1.1 %); with the driver's period of delay, worse on both joints."""
+    s = load_scenario("paper-experiment-hardware")
+    simulated = np.array(simulate(s, "saturated-rise").summary.rms_error_deg)
+    direct = np.array(lockstep(s, "saturated-rise", delay_periods=0).summary.rms_error_deg)
+    delayed = np.array(lockstep(s, "saturated-rise").summary.rms_error_deg)
+    np.testing.assert_allclose(direct, simulated, rtol=0.03)
+    assert np.all(delayed > 1.1 * direct)

@@ -32,6 +32,7 @@ from satrise_drake.outputs.files import check_output_file, check_output_path, ou
 from satrise_drake.outputs.report import write_run
 from satrise_drake.outputs.timing import write_timing
 from satrise_drake.runs.drive import RobotLost, drive
+from satrise_drake.runs.lockstep import lockstep
 from satrise_drake.runs.replay import replay
 
 # How long a stopped robot child may take to write its report and exit [s].
@@ -54,6 +55,9 @@ def add_parser(commands):
     command.add_argument("--replay", metavar="FILE", default=None,
                          help="no robot: replay the LCM log of an earlier run (--lcm-log) "
                               "through the controller into the reports, checking its commands")
+    command.add_argument("--lockstep", action="store_true",
+                         help="no wall clock: the robot side and the controller in one process, "
+                              "in turn, each command applied one period after its status")
     command.add_argument("--with-robot", action="store_true",
                          help="start the robot side (satrise-drake robot) as a child process on "
                               "a private LCM port, and stop it after")
@@ -96,6 +100,8 @@ def private_url() -> str:
 def run(args) -> int:
     if args.replay:
         return run_replay(args)
+    if args.lockstep:
+        return run_lockstep(args)
     out = check_output_path(args.out)
     log_file = check_output_file(args.lcm_log, "LCM log file") if args.lcm_log else ""
     scenario = with_period(args, scenario_of(args))
@@ -162,4 +168,24 @@ def run_replay(args) -> int:
         info(f"replayed {result.run.stats['samples']} statuses; {result.commands_compared} "
              f"commands compared, the largest difference {result.max_command_difference_nm:.3g} "
              f"N m; wrote {args.out}")
+    return 0
+
+
+def run_lockstep(args) -> int:
+    """``drive --lockstep``: the driven run's structure without the wall clock."""
+    for flag, given in (("--with-robot", args.with_robot), ("--lcm-log", args.lcm_log),
+                        ("--watchdog", args.watchdog is not None)):
+        if given:
+            raise ValueError(f"--lockstep runs without LCM's clock: {flag} does not apply")
+    out = check_output_path(args.out)
+    scenario = with_period(args, scenario_of(args))
+    with output_lock(out):
+        run = lockstep(scenario, args.controller)
+        write_run(run, out, scenario.torque_limits_nm)
+    print(json.dumps(run.summary.to_dict(), indent=2))
+    if not args.quiet:
+        info(f"{run.stats['samples']} samples in lockstep; wrote {args.out}")
+    if run.failure:
+        info(f"error: {run.failure} (summary says all_finite: false)")
+        return 1
     return 0
