@@ -106,7 +106,11 @@ def robot(url, *options):
     process = subprocess.Popen([*COMMAND, "robot", *SCENARIO, "--lcm-url", url, *options],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     out, err = Lines(process.stdout), Lines(process.stderr)
-    out.wait_for(r"^robot: ready: 2 joints")
+    try:
+        out.wait_for(r"^robot: ready: 2 joints")
+    except BaseException:
+        process.kill()
+        raise
     return process, err
 
 
@@ -118,9 +122,16 @@ def drive(url, tmp_path, *options):
 
 
 def stop(process) -> int:
+    """Interrupts ``process`` (a robot writes its report and exits 0) and waits; killed if it
+    does not end, so no test leaves a process behind."""
     if process.poll() is None:
         process.send_signal(signal.SIGINT)
-    return process.wait(timeout=TIMEOUT)
+    try:
+        return process.wait(timeout=TIMEOUT)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait()
+        raise
 
 
 def test_drive_with_robot_writes_the_reports_and_its_log_replays(tmp_path):
@@ -159,10 +170,10 @@ def test_the_robot_killed_the_watchdog_stops_the_controller_with_one_line(tmp_pa
     robot_process, robot_err = robot(url, "--hold-off", "1")
     driver = drive(url, tmp_path, "--watchdog", "0.2")
     driver_err = Lines(driver.stderr)
-    robot_err.wait_for(r"^robot: commanded from t = ")
-    assert driver.poll() is None
     bus = Bus(url)
     try:
+        robot_err.wait_for(r"^robot: commanded from t = ")
+        assert driver.poll() is None
         robot_process.kill()
         robot_process.wait(timeout=TIMEOUT)
         assert driver.wait(timeout=TIMEOUT) == 1
@@ -175,6 +186,7 @@ def test_the_robot_killed_the_watchdog_stops_the_controller_with_one_line(tmp_pa
     finally:
         bus.close()
         stop(driver)
+        stop(robot_process)
     assert not (tmp_path / "driven").exists()  # nothing written for a run that failed
 
 
@@ -227,7 +239,8 @@ def test_commands_with_nan_or_above_the_limits_are_never_applied(tmp_path):
         bus.wait_until(lambda: len(bus.statuses) >= 600)
     finally:
         bus.close()
-    assert stop(robot_process) == 0
+        status = stop(robot_process)
+    assert status == 0
     applied = np.array([s.torque_measured for s in bus.statuses])
     assert np.all(np.isfinite(applied))
     assert np.all(np.abs(applied) <= LIMITS)

@@ -177,12 +177,14 @@ def _wait_next(lcm, inbox: Inbox, watchdog: float, t: float, period: float, send
     """The next status's bytes (the newest, if several came); past the watchdog, zero
     torque is sent and ``RobotLost`` raised.
 
-    It polls without sleeping, one core's worth: a process woken by the socket, or by a
-    timer shortly before the status is due, answered later and less regularly on the
-    2-core machine this was measured on (``docs/lab.md``)."""
+    It waits in the socket (woken by the status, at most a millisecond at a time, to watch
+    the clock): on the 2-core machine this was measured on (``docs/lab.md``), a controller
+    that polled without sleeping took a core from the robot and made its statuses less
+    regular (p99 of the period 1.42-1.47 ms against 1.12-1.14 ms), for 0.05 ms less at the
+    p99 of the status-to-command time."""
     last = inbox.arrived
     while True:
-        drain(lcm, 0)
+        drain(lcm, 1)
         data = inbox.take()
         if data is not None:
             return data
