@@ -605,6 +605,43 @@ def table_targets(results_file: str) -> Table:
     return Table(["target", "measured", "target value", ""], rows)
 
 
+def table_timing(*timing_files: str) -> Table:
+    """Driven runs' timing (``timing.json``), one row each: the status period, the time from
+    status to command, the controller's compute per sample [ms] (median / p99 / max), the
+    missed statuses and the robot's stale commands."""
+    header = ["run", "samples", "status period [ms]", "status to command [ms]",
+              "compute [ms]", "missed", "stale commands"]
+    rows = []
+    for f in timing_files:
+        t = load(f)
+        c, robot = t["controller"], t.get("robot") or {}
+
+        def ms(key):
+            v = c[key]
+            return " / ".join(_f(1e3 * v[q], 3) for q in ("median", "p99", "max"))
+        share = robot.get("stale_share")
+        stale = (f"{robot['stale']} ({100 * share:.2f} %)" if share is not None else "n/a")
+        rows.append([f"`{f.rsplit('/', 1)[0]}`", str(c["samples"]), ms("status_period_s"),
+                     ms("status_to_command_s"), ms("compute_s"), str(c["missed_statuses"]),
+                     stale])
+    return Table(header, rows)
+
+
+def table_tracking(*summary_files: str) -> Table:
+    """Steady-state RMS errors [deg] of runs of one arm side by side, one row each, with the
+    ratio of each to the first row's (the reference) on its worst joint."""
+    summaries = [load(f) for f in summary_files]
+    n = len(summaries[0]["rms_error_deg"])
+    header = ["run", *[f"joint {j + 1}" for j in range(n)], "largest ratio to the first row"]
+    reference = summaries[0]["rms_error_deg"]
+    rows = []
+    for f, s in zip(summary_files, summaries):
+        errors = s["rms_error_deg"]
+        ratio = max(e / r for e, r in zip(errors, reference))
+        rows.append([f"`{f.rsplit('/', 1)[0]}`", *[_f(e, 4) for e in errors], f"{ratio:.2f}"])
+    return Table(header, rows)
+
+
 TABLES = {
     "experiment": table_experiment,
     "comparison": table_comparison,
@@ -621,6 +658,8 @@ TABLES = {
     "targets": table_targets,
     "design": table_design,
     "design-paper": table_design_paper,
+    "timing": table_timing,
+    "tracking": table_tracking,
 }
 
 

@@ -44,3 +44,9 @@ your-robot/ur5-compare: satrise-drake compare --scenario ur5 --out docs/results/
 your-robot/panda-margins: satrise-drake margins --scenario panda --break-at control --points 4 --out docs/results/your-robot/panda-margins
 your-robot/ur5-margins: satrise-drake margins --scenario ur5 --break-at control --points 4 --out docs/results/your-robot/ur5-margins
 your-robot/panda.png: satrise-drake simulate --scenario panda --set control_period_s=0.001 --duration 4 --steady-from 2 --out out/panda --html out/panda/arm.html && satrise-drake screenshot out/panda/arm.html --out docs/results/your-robot/panda.png --at 3 --timeout 600
+lab/paper-hardware: satrise-drake drive --with-robot --scenario paper-experiment-hardware --out docs/results/lab/paper-hardware (on an idle machine)
+lab/paper-hardware-lockstep: satrise-drake drive --lockstep --scenario paper-experiment-hardware --out docs/results/lab/paper-hardware-lockstep
+lab/panda: satrise-drake drive --with-robot --scenario panda --period 0.001 --out docs/results/lab/panda (on an idle machine)
+lab/panda-lockstep: satrise-drake drive --lockstep --scenario panda --period 0.001 --out docs/results/lab/panda-lockstep
+lab/panda-simulated: satrise-drake simulate --scenario panda --set control_period_s=0.001 --out docs/results/lab/panda-simulated
+lab/paper-hardware-simulated: satrise-drake simulate --scenario paper-experiment-hardware --out docs/results/lab/paper-hardware-simulated
