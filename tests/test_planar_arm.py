@@ -162,9 +162,14 @@ def test_cli_writes_an_arm_that_simulates(tmp_path, capsys):
     arm = PlanarTwoLinkArm.from_p(1.2, 0.1, 0.012, m2=3.0)
     assert f"max_q ||M(q)|| = {arm.max_mass_matrix_norm():.6g} kg m^2" in out
     assert ps(two_link_parameters(load_arm(str(urdf)))) == pytest.approx(ps(arm), rel=1e-12)
-    # A scenario's relative model path is looked up beside the scenario file first.
+    # A scenario's relative model path is looked up beside the scenario file first; the
+    # arm has no effort limits unless --effort-limits gives them, so the scenario states its.
     scenario = tmp_path / "my-arm.yaml"
     scenario.write_text("name: my-arm\nmodel: arm.urdf\nsteady_state_from_s: 0.1\n")
+    with pytest.raises(ValueError, match=r"gives joint 'joint1' no effort limit"):
+        load_scenario(str(scenario))
+    scenario.write_text("name: my-arm\nmodel: arm.urdf\nsteady_state_from_s: 0.1\n"
+                        "torque_limits_nm: [60, 15]\n")
     assert load_scenario(str(scenario)).model == str(urdf)
     run = tmp_path / "run"
     code = run_cli(["simulate", "--scenario", str(scenario), "--duration", "0.2",
@@ -221,3 +226,16 @@ def test_the_arm_is_frozen():
     arm = PlanarTwoLinkArm.from_p(1.05, 0.09, 0.01)
     with pytest.raises(dataclasses.FrozenInstanceError):
         arm.m1 = 5.0
+
+
+def test_effort_limits_written_are_the_plants_and_a_scenarios_default(tmp_path, capsys):
+    urdf = tmp_path / "arm.urdf"
+    assert run_cli(["urdf", "--p", "1.2", "0.1", "0.012", "--effort-limits", "250", "40",
+                    "--out", str(urdf)]) == 0
+    plant = load_arm(str(urdf))
+    limits = [plant.get_joint_actuator(index).effort_limit()
+              for index in plant.GetJointActuatorIndices()]
+    assert limits == [250.0, 40.0]
+    scenario = tmp_path / "my-arm.yaml"
+    scenario.write_text("name: my-arm\nmodel: arm.urdf\n")
+    assert load_scenario(str(scenario)).torque_limits_nm == [250.0, 40.0]

@@ -165,3 +165,14 @@ def test_disturbance_phases_load_and_a_wrong_length_is_refused(tmp_path, capsys)
         assert not out.exists()
     with pytest.raises(ValueError, match="'sine_phase_rad' is the phase of a sine"):
         load_scenario(write(tmp_path, "disturbance:\n  sine_phase_rad: [0.1, 0.2]\n"))
+
+
+def test_torque_limits_above_the_models_effort_limits_are_refused(tmp_path):
+    """Drake's plant clamps its actuation at the joints' effort limits (60 and 15 N m on the
+    paper's arm): a larger torque limit would be one the loop never has."""
+    with pytest.raises(ValueError, match=r"'torque_limits_nm': 80 N m for joint 'joint1' is "
+                                         r"above its actuator's effort limit in "
+                                         r"'two_link_arm.urdf', 60 N m \(the plant clamps"):
+        load_scenario(write(tmp_path, "torque_limits_nm: [80, 15]\n"))
+    assert load_scenario(write(tmp_path, "torque_limits_nm: [50, 15]\n")).torque_limits_nm == [
+        50.0, 15.0]

@@ -254,15 +254,16 @@ def _size(value: float) -> str:
 
 
 def planar_arm_urdf(arm: PlanarTwoLinkArm, *, name: str = "planar_two_link_arm",
-                    effort_limits_nm=(60.0, 15.0)) -> str:
+                    effort_limits_nm=None) -> str:
     """The URDF of ``arm``, in the form of ``models/two_link_arm.urdf``: links ``link1`` and
     ``link2`` along +x, continuous joints ``joint1`` and ``joint2`` about +z (a horizontal
     plane: gravity does no work), one transmission and actuator (``joint1_motor``,
     ``joint2_motor``) per joint, box and cylinder visuals sized from ``l1`` and ``l2``. Its
     first comment states ``p1, p2, p3`` and ``max_q ||M(q)||``. The inertial numbers are
     written exactly, so the plant Drake parses from it has ``arm``'s ``M(q)`` to rounding.
-    Each joint's ``<limit effort>`` is ``effort_limits_nm`` (default the paper's 60 and 15 N m),
-    the torque limits a scenario of the arm takes.
+    Each joint's ``<limit effort>`` is ``effort_limits_nm`` if given (the torque limits a
+    scenario of the arm then takes by default); without, the joints have none (Drake: no
+    limit) and a scenario of the arm states its ``torque_limits_nm``.
 
     Raises:
         ValueError: ``name`` is not a plain identifier, or the limits are not two positive
@@ -273,10 +274,17 @@ def planar_arm_urdf(arm: PlanarTwoLinkArm, *, name: str = "planar_two_link_arm",
     if not isinstance(name, str) or not _NAME.match(name):
         raise ValueError(f"the robot's name must be letters, digits, '_', '-' or '.'; "
                          f"got {describe(name)}")
-    efforts = np.asarray(effort_limits_nm, dtype=float)
-    if efforts.shape != (2,) or not np.all(np.isfinite(efforts)) or np.any(efforts <= 0):
-        raise ValueError(f"the effort limits must be two positive numbers [N m]; got "
-                         f"{describe(effort_limits_nm)}")
+    if effort_limits_nm is None:
+        efforts, limits = None, ("", "")
+        effort_note = ("no effort limit (a scenario of the arm\n  states its "
+                       "torque_limits_nm)")
+    else:
+        efforts = np.asarray(effort_limits_nm, dtype=float)
+        if efforts.shape != (2,) or not np.all(np.isfinite(efforts)) or np.any(efforts <= 0):
+            raise ValueError(f"the effort limits must be two positive numbers [N m]; got "
+                             f"{describe(effort_limits_nm)}")
+        limits = tuple(f'\n    <limit effort="{_exact(e)}"/>' for e in efforts)
+        effort_note = f"its effort limit\n  {_exact(efforts[0])} and {_exact(efforts[1])} N m"
     l1, l2 = arm.l1, arm.l2
 
     def inertial(link: int, mass: float, lc: float) -> str:
@@ -315,8 +323,7 @@ def planar_arm_urdf(arm: PlanarTwoLinkArm, *, name: str = "planar_two_link_arm",
   Link 1: m1 = {arm.m1:.12g} kg, l1 = {l1:.12g} m, lc1 = {arm.lc1:.12g} m, I1 = {arm.I1:.12g} kg m^2
   Link 2: m2 = {arm.m2:.12g} kg, l2 = {l2:.12g} m, lc2 = {arm.lc2:.12g} m, I2 = {arm.I2:.12g} kg m^2
   (Ii about the link's centre of mass and the joint axis; lci from the joint along the link.)
-  The joints are continuous (no position limits); each has an actuator, its effort limit
-  {_exact(efforts[0])} and {_exact(efforts[1])} N m.
+  The joints are continuous (no position limits); each has an actuator, {effort_note}.
 -->
 <robot name="{name}">
   <material name="base_grey"><color rgba="0.35 0.35 0.38 1"/></material>
@@ -342,8 +349,7 @@ def planar_arm_urdf(arm: PlanarTwoLinkArm, *, name: str = "planar_two_link_arm",
   <joint name="joint1" type="continuous">
     <parent link="base"/>
     <child link="link1"/>
-    <axis xyz="0 0 1"/>
-    <limit effort="{_exact(efforts[0])}"/>
+    <axis xyz="0 0 1"/>{limits[0]}
   </joint>
 
   <link name="link2">
@@ -355,8 +361,7 @@ def planar_arm_urdf(arm: PlanarTwoLinkArm, *, name: str = "planar_two_link_arm",
     <parent link="link1"/>
     <child link="link2"/>
     <origin xyz="{_exact(l1)} 0 0"/>
-    <axis xyz="0 0 1"/>
-    <limit effort="{_exact(efforts[1])}"/>
+    <axis xyz="0 0 1"/>{limits[1]}
   </joint>
 
 {transmissions}

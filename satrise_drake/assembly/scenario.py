@@ -428,6 +428,7 @@ def validate_scenario(scenario: Scenario) -> "Scenario":
                          f"{LIMITS.min_period_s:g} s; got {period}")
     for name in ("controller_inertia_scale", "actuator_limit_scale"):
         _scalar(name, getattr(s, name), positive=True)
+    _check_effort(s, facts)
     for name in ("mass_kg", "attach_time_s"):
         _scalar(f"payload.{name}", getattr(s.payload, name))
     if s.payload.mass_kg > 0 and s.payload.link not in facts.moving_bodies:
@@ -464,6 +465,18 @@ def validate_scenario(scenario: Scenario) -> "Scenario":
         raise ValueError(f"scenario 'trajectory' leaves the model's joint limits: {crossed} "
                          "(move the trajectory: its home_deg, offsets, amplitudes or waypoints)")
     return s
+
+
+def _check_effort(s: "Scenario", facts) -> None:
+    """The actuators' limits (``torque_limits_nm`` times ``actuator_limit_scale``) within the
+    model's effort limits: Drake's plant clamps its actuation input at them, so a limit above
+    would be a limit the loop never has."""
+    for name, limit, effort in zip(facts.joint_names, s.actuator_limits_nm, facts.effort_limit):
+        if limit > effort * (1 + 1e-9):
+            raise ValueError(
+                f"scenario 'torque_limits_nm': {limit:g} N m for joint {name!r} is above its "
+                f"actuator's effort limit in {os.path.basename(s.model)!r}, {effort:g} N m (the "
+                "plant clamps at it); lower the limit or raise the model's <limit effort>")
 
 
 def _effort_limits(facts, model: str) -> list[float]:

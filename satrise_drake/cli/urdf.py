@@ -38,10 +38,11 @@ def add_parser(commands):
                              help=f"link {link}'s other principal moments about its centre of "
                                   "mass, along and across the link [kg m^2] (default: a flat "
                                   "link's, 0.10 and 0.95 times its inertia about z)")
-    command.add_argument("--effort-limits", nargs=2, type=float, default=[60.0, 15.0],
+    command.add_argument("--effort-limits", nargs=2, type=float, default=None,
                          metavar=("TAU1", "TAU2"),
-                         help="each joint's <limit effort> [N m], the torque limits of a "
-                              "scenario of the arm (default the paper's 60 15)")
+                         help="each joint's <limit effort> [N m], the default torque limits "
+                              "of a scenario of the arm (default: none; the scenario states "
+                              "its torque_limits_nm)")
     command.add_argument("--name", default="planar_two_link_arm", help="the robot's name")
     command.add_argument("--out", required=True, metavar="FILE.urdf", help="the URDF to write")
     return command

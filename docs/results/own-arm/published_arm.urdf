@@ -12,7 +12,8 @@
   Link 1: m1 = 4 kg, l1 = 0.4 m, lc1 = 0.15 m, I1 = 2.787 kg m^2
   Link 2: m2 = 2.5 kg, l2 = 0.35 m, lc2 = 0.242 m, I2 = 0.04959 kg m^2
   (Ii about the link's centre of mass and the joint axis; lci from the joint along the link.)
-  The joints are continuous (no position limits); each has an actuator.
+  The joints are continuous (no position limits); each has an actuator, no effort limit (a scenario of the arm
+  states its torque_limits_nm).
 -->
 <robot name="planar_two_link_arm">
   <material name="base_grey"><color rgba="0.35 0.35 0.38 1"/></material>
