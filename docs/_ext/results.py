@@ -313,7 +313,8 @@ def table_experiment(summary_file: str) -> Table:
 
 def table_comparison(comparison_file: str) -> Table:
     """Section VI's table: steady-state RMS error and torque per controller, the paper's
-    hardware figures in brackets, the lowest error per joint in bold."""
+    hardware figures in brackets (on an arm of the paper's two joints only), the lowest error
+    per joint in bold."""
     runs = _controllers(load(comparison_file))
     n = len(next(iter(runs.values()))["rms_error_deg"])
     best = [min(r["rms_error_deg"][j] for r in runs.values()) for j in range(n)]
@@ -321,7 +322,7 @@ def table_comparison(comparison_file: str) -> Table:
               *[f"torque joint {j + 1} [N m]" for j in range(n)]]
     rows = []
     for name, r in runs.items():
-        paper = _paper(name)
+        paper = _paper(name) if n == 2 else None
         errors = []
         for j in range(n):
             text = _bold_if(f"{r['rms_error_deg'][j]:.4f}", r["rms_error_deg"][j] == best[j])

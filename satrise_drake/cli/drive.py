@@ -4,6 +4,7 @@ as a child process for trying it on one machine."""
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import json
 import os
@@ -12,6 +13,8 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
+from dataclasses import dataclass
 
 from satrise_drake.cli.common import (
     ProgressBar,
@@ -66,6 +69,14 @@ def add_parser(commands):
     return command
 
 
+@dataclass
+class RobotChild:
+    """The robot side started by ``--with-robot``, and the last lines it wrote."""
+
+    process: subprocess.Popen
+    last_lines: collections.deque
+
+
 @contextlib.contextmanager
 def robot_child(args, url: str, report: str):
     """``satrise-drake robot`` for the same scenario as a child process on ``url``; stopped
@@ -77,17 +88,23 @@ def robot_child(args, url: str, report: str):
         command += ["--set", f"{path}={json.dumps(value)}"]
     if args.period is not None:
         command += ["--period", repr(args.period)]
-    child = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                               text=True, errors="replace")
+    child = RobotChild(process, collections.deque(maxlen=5))
+    # Its standard error read as it comes (a pipe left unread would stop a robot that says
+    # much, its hold-offs on a loaded machine), the last lines kept for an error's detail.
+    threading.Thread(target=lambda: child.last_lines.extend(
+        line.rstrip("\n") for line in process.stderr), daemon=True).start()
     try:
         yield child
     finally:
-        if child.poll() is None:
-            child.send_signal(signal.SIGINT)
+        if process.poll() is None:
+            process.send_signal(signal.SIGINT)
         try:
-            child.wait(timeout=CHILD_EXIT_S)
+            process.wait(timeout=CHILD_EXIT_S)
         except subprocess.TimeoutExpired:
-            child.kill()
-            child.wait()
+            process.kill()
+            process.wait()
 
 
 def private_url() -> str:
@@ -117,9 +134,9 @@ def run(args) -> int:
                                progress=None if args.quiet else ProgressBar())
             except RobotLost as lost:
                 detail = ""
-                if child is not None and child.poll() is not None:
-                    tail = child.stderr.read().decode(errors="replace").strip().splitlines()
-                    detail = f" (the robot exited {child.returncode}" + (
+                if child is not None and child.process.poll() is not None:
+                    tail = [line for line in child.last_lines if line.strip()]
+                    detail = f" (the robot exited {child.process.returncode}" + (
                         f": {tail[-1][:160]})" if tail else ")")
                 info(f"error: {lost}{detail}")
                 return 1

@@ -15,17 +15,15 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
 from pydrake.lcm import DrakeLcm
-from pydrake.systems.analysis import Simulator
 
 from satrise_drake.assembly.drive import build_drive_controller
 from satrise_drake.assembly.driver_messages import DriverChannels, Status, encode_command
 from satrise_drake.assembly.robot import build_robot
 from satrise_drake.assembly.scenario import Scenario
+from satrise_drake.runs.robot import robot_simulator
 from satrise_drake.runs.run import Run
 from satrise_drake.runs.sampling import Sampler, finite
-from satrise_drake.runs.simulate import configure_simulator
 
 
 def lockstep(scenario: Scenario, controller: str, *, duration_s: float | None = None,
@@ -47,13 +45,8 @@ def lockstep(scenario: Scenario, controller: str, *, duration_s: float | None = 
     lcm, channels = DrakeLcm("memq://"), DriverChannels()
     # A hold-off longer than the run: in lockstep every command comes.
     robot = build_robot(s, lcm, channels=channels, hold_off_s=duration + 2 * period)
-    simulator = configure_simulator(Simulator(robot.diagram), s.simulation)
+    simulator, ports = robot_simulator(robot, s)
     context = simulator.get_mutable_context()
-    plant_context = robot.plant.GetMyMutableContextFromRoot(context)
-    robot.plant.SetPositions(plant_context, np.radians(s.initial_position_deg))
-    robot.plant.SetVelocities(plant_context, np.radians(s.initial_velocity_deg_s))
-    ports = [robot.diagram.GetOutputPort(name) for name in
-             ("measured_state", "commanded_torque", "applied_torque")]
     steps = round(duration / period)
     sampler = Sampler(side, steps + 1)
     start = time.perf_counter()

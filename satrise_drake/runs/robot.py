@@ -25,7 +25,7 @@ from satrise_drake.assembly.driver_messages import (
     DriverChannels,
     encode_status,
 )
-from satrise_drake.assembly.robot import build_robot
+from satrise_drake.assembly.robot import Robot, build_robot
 from satrise_drake.assembly.scenario import Scenario
 from satrise_drake.runs.realtime import collector_paused, wait_until
 from satrise_drake.runs.simulate import configure_simulator
@@ -61,6 +61,20 @@ class RobotReport:
         return asdict(self)
 
 
+def robot_simulator(robot: Robot, scenario: Scenario) -> tuple[Simulator, list]:
+    """A Simulator of ``robot`` set up as ``simulate``'s (``configure_simulator``), the arm at
+    the scenario's initial state, and the ports a status is read from: ``measured_state``,
+    ``commanded_torque``, ``applied_torque``."""
+    simulator = configure_simulator(Simulator(robot.diagram), scenario.simulation)
+    context = simulator.get_mutable_context()
+    plant_context = robot.plant.GetMyMutableContextFromRoot(context)
+    robot.plant.SetPositions(plant_context, np.radians(scenario.initial_position_deg))
+    robot.plant.SetVelocities(plant_context, np.radians(scenario.initial_velocity_deg_s))
+    ports = [robot.diagram.GetOutputPort(name) for name in
+             ("measured_state", "commanded_torque", "applied_torque")]
+    return simulator, ports
+
+
 def run_robot(scenario: Scenario, *, lcm_url: str = DEFAULT_LCM_URL,
               channels: DriverChannels | None = None, hold_off_s: float | None = None,
               duration_s: float = math.inf,
@@ -89,13 +103,8 @@ def run_robot(scenario: Scenario, *, lcm_url: str = DEFAULT_LCM_URL,
     robot = build_robot(scenario, lcm, channels=channels,
                         hold_off_s=hold_off_s, on_hold=hold)
     period = robot.period_s
-    simulator = configure_simulator(Simulator(robot.diagram), scenario.simulation)
+    simulator, ports = robot_simulator(robot, scenario)
     context = simulator.get_mutable_context()
-    plant_context = robot.plant.GetMyMutableContextFromRoot(context)
-    robot.plant.SetPositions(plant_context, np.radians(scenario.initial_position_deg))
-    robot.plant.SetVelocities(plant_context, np.radians(scenario.initial_velocity_deg_s))
-    ports = [robot.diagram.GetOutputPort(name) for name in
-             ("measured_state", "commanded_torque", "applied_torque")]
     n = robot.plant.num_velocities()
     stopped, k, overruns = "duration", 0, 0
     with collector_paused():  # before the first status: a collection takes milliseconds
