@@ -33,9 +33,9 @@ def run_cli(args):
         return exit_.code
 
 
-def chain_urdf(n, length=0.3, mass=1.0):
+def chain_urdf(n, length=0.3, mass=1.0, effort=20.0):
     """A planar chain of n uniform links with vertical joint axes, one actuator each, its
-    effort limit 20 / (i + 1) N m."""
+    effort limit ``effort / (i + 1)`` N m."""
     parts = ["<robot name='chain'><link name='world'/>"]
     parent = "world"
     for i in range(n):
@@ -45,7 +45,7 @@ def chain_urdf(n, length=0.3, mass=1.0):
             f"<inertia ixx='0.001' iyy='{izz}' izz='{izz}' ixy='0' ixz='0' iyz='0'/></inertial></link>"
             f"<joint name='j{i}' type='continuous'><parent link='{parent}'/><child link='l{i}'/>"
             f"<origin xyz='{length if i else 0} 0 0'/><axis xyz='0 0 1'/>"
-            f"<limit effort='{20.0 / (i + 1):g}'/></joint>"
+            f"<limit effort='{effort / (i + 1):g}'/></joint>"
             f"<transmission type='SimpleTransmission' name='t{i}'><actuator name='a{i}'/>"
             f"<joint name='j{i}'/><mechanicalReduction>1</mechanicalReduction></transmission>")
         parent = f"l{i}"

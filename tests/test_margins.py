@@ -269,7 +269,8 @@ def test_margins_runs_for_the_baselines(tmp_path, controller):
 
 @pytest.mark.slow
 def test_margins_of_a_users_three_link_arm(tmp_path):
-    (tmp_path / "chain3.urdf").write_text(chain_urdf(3))
+    # Effort limits 40, 20, 13.3 N m: the scenario's torque limits are within them.
+    (tmp_path / "chain3.urdf").write_text(chain_urdf(3, effort=40.0))
     scenario = tmp_path / "chain3.yaml"
     scenario.write_text(
         f"model: {tmp_path / 'chain3.urdf'}\nduration_s: 4\nsteady_state_from_s: 2\n"
