@@ -111,9 +111,17 @@ def test_bench_writes_its_table(tmp_path, capsys):
     assert "| witness |" in text and "| hardware |" in text and "| peer (matched) |" in text
     assert "times one of the MultibodyPlant alone" in text
     assert "## Before" not in text  # no earlier results in tmp_path
+    # The published arm's lines, as long as the others (0.3 s).
+    arm = results["arm"]
+    assert arm["joints"] == 7 and arm["duration_s"] == 0.3
+    assert [line["variant"] for line in arm["lines"]] == [
+        "continuous", "continuous, fine", "sampled", "plant floor"]
+    assert all(line["all_finite"] and line["real_time_factor"] > 0 for line in arm["lines"])
+    assert 0 < arm["controller_cost"]["sampled_us_per_sample"] < 1000
+    assert "## 7 joints: the `panda` scenario (0.3 s, saturated RISE)" in text
     # An earlier run is set beside this one.
     (tmp_path / "earlier.json").write_text(json.dumps({**results, "label": "earlier"}))
-    assert bench_main(["--duration", "0.3", "--no-sweep", "--out", str(tmp_path),
+    assert bench_main(["--duration", "0.3", "--no-sweep", "--arm", "", "--out", str(tmp_path),
                        "--previous", str(tmp_path / "earlier.json")]) == 0
     assert "## Before: earlier" in (tmp_path / "results.md").read_text()
     assert bench_main(["--duration", "-1", "--out", str(tmp_path)]) == 2

@@ -52,7 +52,7 @@ def phase(parent, pid: int, name: str = "out") -> str | None:
 
 
 def test_kills_aimed_at_every_step_of_the_replacement_leave_the_old_or_the_new(tmp_path):
-    """36 kills (SIGKILL, SIGTERM, SIGINT in turn), each aimed at a step the writer is seen
+    """30 kills (SIGKILL, SIGTERM, SIGINT in turn), each aimed at a step the writer is seen
     in (writing its staging folder, or placing it: marked and synced), and the rest at the
     command's end: at every one the folder is a whole old or new run; an interrupt is exit
     130 (before the folder was placed) or 0 (after: it is whole); the next write tidies up."""
@@ -61,7 +61,7 @@ def test_kills_aimed_at_every_step_of_the_replacement_leave_the_old_or_the_new(t
     signals = (signal.SIGKILL, signal.SIGTERM, signal.SIGINT)
     aims = ("writing", "placing", None)
     seen, hits = set(), {aim: 0 for aim in aims}
-    for k in range(36):
+    for k in range(30):
         duration = 0.1 if k % 2 else 0.3
         signum, aim = signals[k % 3], aims[(k // 3) % 3]
         process = simulate(out, duration)

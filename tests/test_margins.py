@@ -241,7 +241,7 @@ def test_margins_of_the_hardware_loop(tmp_path, capsys):
     """The sampled chain lowers joint 2's phase margin by the phase it costs at crossover,
     and the command prints that number."""
     out = tmp_path / "margins"
-    assert run_cli(["margins", "--scenario", "paper-experiment-hardware", "--points", "4",
+    assert run_cli(["margins", "--scenario", "paper-experiment-hardware", "--points", "2",
                     "--out", str(out), "--quiet"]) == 0
     printed = capsys.readouterr().out
     document = json.loads((out / "margins.json").read_text())

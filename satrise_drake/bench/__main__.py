@@ -23,7 +23,7 @@ import numpy as np
 
 from satrise_drake.assembly.arm import installed_packages
 from satrise_drake.assembly.scenario import load_scenario
-from satrise_drake.bench.arms import arm_lines, arm_table, arm_targets
+from satrise_drake.bench.arms import ARM_DURATION_S, arm_lines, arm_table, arm_targets
 from satrise_drake.bench.costs import (
     controller_cost_us,
     loop_breakdown_us,
@@ -246,7 +246,8 @@ def main(argv=None) -> int:
     arm = None
     if arm_scenario is not None:
         log(f"the {arm_scenario.num_joints}-joint lines ({arm_scenario.name}) ...")
-        arm = arm_lines(arm_scenario)
+        # As long as the paper's lines, at most ARM_DURATION_S (a short benchmark stays short).
+        arm = arm_lines(arm_scenario, min(ARM_DURATION_S, scenario.duration_s))
     rows = [v.to_dict() for v in variants]
     by_name = {row["variant"]: row for row in rows}
     targets = [
