@@ -617,9 +617,8 @@ def table_timing(*timing_files: str) -> Table:
         t = load(f)
         c, robot = t["controller"], t.get("robot") or {}
 
-        def ms(key):
-            v = c[key]
-            return " / ".join(_f(1e3 * v[q], 3) for q in ("median", "p99", "max"))
+        def ms(key, c=c):
+            return " / ".join(_f(1e3 * c[key][q], 3) for q in ("median", "p99", "max"))
         share = robot.get("stale_share")
         stale = (f"{robot['stale']} ({100 * share:.2f} %)" if share is not None else "n/a")
         rows.append([f"`{f.rsplit('/', 1)[0]}`", str(c["samples"]), ms("status_period_s"),

@@ -10,7 +10,7 @@ import numpy as np
 
 
 def timing_document(timing, robot: dict | None = None, settings: dict | None = None) -> dict:
-    """The figures of ``timing.json``: the controller side's (``runs.drive.Timing.summary``,
+    """The figures of ``timing.json``: the controller side's (``runs.sampling.Timing.summary``,
     times in seconds), the robot's report if there is one (its fresh and stale commands, its
     hold-offs), and how the run was connected."""
     document = {"controller": timing.summary()}

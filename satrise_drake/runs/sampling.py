@@ -3,7 +3,7 @@ and its replay from an LCM log (``runs.replay``), so both compute the same comma
 
 A sample is the law's own sampled update (the handler its periodic event calls in
 ``simulate``), run on demand as Drake's forced event (``ExecuteForcedEvents``): the same
-numbers as a Simulator advanced over the period, in about a third less time (no integrator
+numbers as a Simulator advanced over the period, in about a quarter less time (no integrator
 steps). When statuses were missed (the robot's clock jumped more than one period), the law
 samples once per period of the gap on the newest measurement, as the Simulator would.
 """
