@@ -3,7 +3,6 @@
 import base64
 import os
 import re
-import socket
 import subprocess
 import sys
 
@@ -88,26 +87,20 @@ def test_blank_page_is_detected(tmp_path):
     assert np.std(image[..., :3]) < 0.01
 
 
-def listening(ports):
-    open_ports = set()
-    for port in ports:
-        with socket.socket() as s:
-            s.settimeout(0.2)
-            if s.connect_ex(("127.0.0.1", port)) == 0:
-                open_ports.add(port)
-    return open_ports
-
-
 @pytest.mark.slow
 def test_cli_html_leaves_no_server_behind(tmp_path):
-    ports = range(7000, 7010)
-    before = listening(ports)
+    """The command, in a session of its own, leaves no process of that session behind (its
+    Meshcat server is in-process and stops with it). Other processes' servers on the machine
+    do not matter, so the test looks at the session, not at the ports."""
     out = tmp_path / "run"
-    result = subprocess.run(
+    process = subprocess.Popen(
         [sys.executable, "-m", "satrise_drake.cli", "simulate", "--duration", "0.5", "--steady-from", "0.2", "--out",
          str(out), "--html", str(out / "arm.html"), "--quiet"],
-        capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL, check=False)
-    assert result.returncode == 0, result.stderr
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL,
+        start_new_session=True)
+    _, err = process.communicate(timeout=300)
+    assert process.returncode == 0, err
     assert (out / "arm.html").stat().st_size > 1_000_000
     assert (out / "summary.json").exists()
-    assert listening(ports) <= before
+    with pytest.raises(ProcessLookupError):
+        os.killpg(process.pid, 0)  # no process of its session is left
