@@ -80,7 +80,9 @@ class RobotChild:
 @contextlib.contextmanager
 def robot_child(args, url: str, report: str):
     """``satrise-drake robot`` for the same scenario as a child process on ``url``; stopped
-    (SIGINT: it writes ``report`` and exits) when the block ends."""
+    (SIGTERM, which it takes as an interrupt: it writes ``report`` and exits) when the block
+    ends. Not SIGINT: a ``drive`` started in the background by a shell has SIGINT ignored,
+    and so would its child."""
     command = [sys.executable, "-m", "satrise_drake.cli", "robot", "--scenario", args.scenario,
                "--lcm-url", url, "--status-channel", args.status_channel, "--command-channel",
                args.command_channel, "--report", report, "--quiet"]
@@ -99,7 +101,7 @@ def robot_child(args, url: str, report: str):
         yield child
     finally:
         if process.poll() is None:
-            process.send_signal(signal.SIGINT)
+            process.send_signal(signal.SIGTERM)
         try:
             process.wait(timeout=CHILD_EXIT_S)
         except subprocess.TimeoutExpired:
