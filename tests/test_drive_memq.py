@@ -18,7 +18,7 @@ from satrise_drake.assembly.driver_messages import (
     encode_status,
 )
 from satrise_drake.assembly.scenario import load_scenario
-from satrise_drake.runs.drive import DriveSettings, RobotLost, drive
+from satrise_drake.runs.drive import STOP_REPEATS, DriveSettings, RobotLost, drive
 from satrise_drake.runs.lockstep import lockstep
 from satrise_drake.runs.replay import replay
 from satrise_drake.runs.sampling import Sampler
@@ -103,8 +103,9 @@ def test_a_non_finite_torque_is_never_sent():
     robot.collect()
     torques = np.array([c[1] for c in robot.commands])
     assert np.all(np.isfinite(torques))
-    assert len(robot.commands) == 26 and np.all(torques[-1] == 0.0)
-    assert np.all(np.abs(torques[:-1]).sum(axis=1) > 0.0)
+    # 25 answered, then the stop's zero torque, sent STOP_REPEATS times.
+    assert len(robot.commands) == 25 + STOP_REPEATS
+    assert np.all(torques[25:] == 0.0) and np.all(np.abs(torques[:25]).sum(axis=1) > 0.0)
 
 
 def test_a_clock_that_goes_back_is_a_new_robot():

@@ -11,7 +11,8 @@ Each sample is ``runs.sampling``'s (the law's own sampled update, on demand).
 
 Safety: a torque that is not finite is never sent (zero torque is, and the run stops);
 with no status for ``watchdog_s`` the run sends zero torque and stops (``RobotLost``); an
-interrupt sends zero torque before it ends the run.
+interrupt sends zero torque before it ends the run. A stop's zero-torque command is sent
+``STOP_REPEATS`` times (a datagram can be lost; the robot's hold-off is the last resort).
 
 Timing, per sample: the period between statuses (as received), the time from a status's
 arrival to its command being sent, the controller's own compute time, and the statuses
@@ -44,6 +45,8 @@ from satrise_drake.runs.sampling import ClockWentBack, Sampler, Timing, finite
 
 # Without a status for this many control periods, the controller stops.
 WATCHDOG_PERIODS = 20
+# A stop's zero-torque command goes out this many times: a UDP datagram can be lost.
+STOP_REPEATS = 3
 # How long the first status may take to come [s] (a robot starting up).
 STARTUP_TIMEOUT_S = 30.0
 
@@ -104,9 +107,10 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
     sampler = Sampler(side, samples)
     periods, latency, compute = (np.full(samples, np.nan) for _ in range(3))
 
-    def send(utime: int, position, torque) -> None:
+    def send(utime: int, position, torque, repeat: int = 1) -> None:
         data = encode_command(utime, position, torque)
-        lcm.Publish(settings.channels.command, data)
+        for _ in range(repeat):
+            lcm.Publish(settings.channels.command, data)
         if record is not None:
             record.Publish(settings.channels.command, data)
 
@@ -122,11 +126,11 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
                 try:
                     tau = sampler.torque(status)
                 except ClockWentBack as error:
-                    send(status.utime, status.position, np.zeros(n))
+                    send(status.utime, status.position, np.zeros(n), repeat=STOP_REPEATS)
                     raise RobotLost(f"{error}; sent zero torque and stopped") from None
                 t = sampler.time_of(status)
                 if not finite(tau):
-                    send(status.utime, status.position, np.zeros(n))
+                    send(status.utime, status.position, np.zeros(n), repeat=STOP_REPEATS)
                     raise RobotLost(f"the controller's torque went non-finite at t = {t:.3f} s; "
                                     "sent zero torque and stopped")
                 send(status.utime, status.position, tau)
@@ -144,7 +148,7 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
                 data = _wait_next(lcm, inbox, watchdog, t, period, send, status)
                 arrival, status = inbox.arrived, decode_status(data)
         except KeyboardInterrupt:
-            send(status.utime, status.position, np.zeros(n))
+            send(status.utime, status.position, np.zeros(n), repeat=STOP_REPEATS)
             raise
         finally:
             record = None  # the log file is closed with its LCM
@@ -190,7 +194,7 @@ def _wait_next(lcm, inbox: Inbox, watchdog: float, t: float, period: float, send
             return data
         age = time.perf_counter() - last
         if age > watchdog:
-            send(status.utime, status.position, np.zeros(len(status.position)))
+            send(status.utime, status.position, np.zeros(len(status.position)), repeat=STOP_REPEATS)
             raise RobotLost(f"no status from the robot for {age * 1e3:.1f} ms after t = "
                             f"{t:.3f} s (the watchdog is {watchdog * 1e3:g} ms, "
                             f"{watchdog / period:g} periods); sent zero torque and stopped")
