@@ -162,12 +162,17 @@ def run(args) -> int:
     return 0
 
 
-def run_replay(args) -> int:
-    """``drive --replay FILE``: the reports of a recorded run, without LCM."""
+def refuse_live_options(args, why: str) -> None:
+    """One line for an option of a live run given to a run without a robot (``why``)."""
     for flag, given in (("--with-robot", args.with_robot), ("--lcm-log", args.lcm_log),
                         ("--watchdog", args.watchdog is not None)):
         if given:
-            raise ValueError(f"--replay reads a recorded run: {flag} does not apply")
+            raise ValueError(f"{why}: {flag} does not apply")
+
+
+def run_replay(args) -> int:
+    """``drive --replay FILE``: the reports of a recorded run, without LCM."""
+    refuse_live_options(args, "--replay reads a recorded run")
     path = args.replay
     out = check_output_path(args.out)
     scenario = with_period(args, scenario_of(args))
@@ -192,10 +197,7 @@ def run_replay(args) -> int:
 
 def run_lockstep(args) -> int:
     """``drive --lockstep``: the driven run's structure without the wall clock."""
-    for flag, given in (("--with-robot", args.with_robot), ("--lcm-log", args.lcm_log),
-                        ("--watchdog", args.watchdog is not None)):
-        if given:
-            raise ValueError(f"--lockstep runs without LCM's clock: {flag} does not apply")
+    refuse_live_options(args, "--lockstep runs without LCM's clock")
     out = check_output_path(args.out)
     scenario = with_period(args, scenario_of(args))
     with output_lock(out):
