@@ -17,10 +17,12 @@ from satrise_drake.assembly.driver_messages import (
     decode_command,
     encode_status,
 )
+from satrise_drake.assembly.robot import build_robot
 from satrise_drake.assembly.scenario import load_scenario
 from satrise_drake.runs.drive import STOP_REPEATS, DriveSettings, RobotLost, drive
 from satrise_drake.runs.lockstep import lockstep
 from satrise_drake.runs.replay import replay
+from satrise_drake.runs.robot import advance_robot, robot_simulator
 from satrise_drake.runs.sampling import Sampler
 from satrise_drake.runs.simulate import simulate
 
@@ -161,8 +163,8 @@ def test_the_sample_on_demand_is_the_simulators_sample(controller):
     q, qdot = states(60, amplitude=0.005)
     keep = [k for k in range(60) if k != 30]  # status 30 never came
     sampler = Sampler(side, len(keep))
-    forced = [sampler.torque(Status(k * PERIOD, round(k * PERIOD * 1e6), q[k], qdot[k],
-                                    np.zeros(2), np.zeros(2))) for k in keep]
+    forced = [sampler.torque(Status(round(k * PERIOD * 1e6), q[k], qdot[k], np.zeros(2),
+                                    np.zeros(2))) for k in keep]
     assert sampler.missed == 1
 
     reference = build_drive_controller(scenario(), controller).diagram
@@ -191,3 +193,33 @@ def test_the_two_sides_in_lockstep_are_the_simulations_loop_and_the_delay_costs_
     delayed = np.array(lockstep(s, "saturated-rise").summary.rms_error_deg)
     np.testing.assert_allclose(direct, simulated, rtol=0.03)
     assert np.all(delayed > 1.1 * direct)
+
+
+@pytest.mark.parametrize("attach_time", [0.0, 0.012])
+def test_the_robot_carries_the_scenarios_payload_from_its_time(attach_time):
+    """The robot side's arm takes the payload as ``simulate``'s does: from the start, or
+    attached between steps at its time (the mass matrix at q = 0 grows by the point mass's
+    ``m [[(l1 + d)^2, d (l1 + d)], [d (l1 + d), d^2]]``, ``l1 = 0.4``)."""
+    s = scenario()
+    s.payload.mass_kg, s.payload.distance_m, s.payload.attach_time_s = 0.5, 0.35, attach_time
+    robot = build_robot(s, DrakeLcm("memq://"))
+    simulator, _ = robot_simulator(robot, s)
+
+    def mass_matrix():
+        plant_context = robot.plant.GetMyMutableContextFromRoot(simulator.get_context().Clone())
+        robot.plant.SetPositions(plant_context, [0.0, 0.0])
+        return robot.plant.CalcMassMatrix(plant_context)
+
+    bare = build_robot(scenario(), DrakeLcm("memq://"))
+    bare_context = bare.plant.CreateDefaultContext()
+    bare.plant.SetPositions(bare_context, [0.0, 0.0])
+    without = bare.plant.CalcMassMatrix(bare_context)
+    m, d, l1 = 0.5, 0.35, 0.4
+    point_mass = m * np.array([[(l1 + d) ** 2, d * (l1 + d)], [d * (l1 + d), d ** 2]])
+    simulator.Initialize()
+    advance_robot(simulator, robot, s, 0.010)
+    np.testing.assert_allclose(mass_matrix() - without, point_mass if attach_time == 0 else 0.0,
+                               atol=1e-12)
+    advance_robot(simulator, robot, s, 0.020)
+    np.testing.assert_allclose(mass_matrix() - without, point_mass, atol=1e-12)
+    assert simulator.get_context().get_time() == pytest.approx(0.020)

@@ -116,7 +116,7 @@ def test_payload_adds_a_point_mass_to_link_2():
     plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
     plant.SetPositions(plant_context, [0.0, 0.0])
     before = plant.CalcMassMatrix(plant_context)
-    attach_payload(experiment, simulator.get_mutable_context(), scenario)
+    attach_payload(experiment.loop.plant, simulator.get_mutable_context(), scenario)
     after = plant.CalcMassMatrix(plant_context)
     # a point mass m at distance d on link 2, with l1 = 0.4 and q2 = 0:
     m, d, l1 = 0.5, 0.35, 0.4

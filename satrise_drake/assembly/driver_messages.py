@@ -23,9 +23,23 @@ from dataclasses import dataclass
 
 import numpy as np
 from drake import lcmt_iiwa_command, lcmt_iiwa_status
+from pydrake.lcm import DrakeLcm
 
 # LCM over UDP multicast that stays on this machine (ttl=0: the loopback interface).
 DEFAULT_LCM_URL = "udpm://239.241.129.92:20185?ttl=0"
+
+
+def open_lcm(url: str) -> DrakeLcm:
+    """Drake's LCM at ``url`` (``udpm://``, ``memq://``, ``file://PATH?mode=w`` for a log).
+
+    Raises:
+        ValueError: one line: the URL cannot be opened (Drake's reason, first line).
+    """
+    try:
+        return DrakeLcm(url)
+    except RuntimeError as error:
+        raise ValueError(f"cannot open LCM at {url!r}: "
+                         f"{str(error).strip().splitlines()[0]}") from None
 
 
 @dataclass(frozen=True)
@@ -38,9 +52,9 @@ class DriverChannels:
 
 @dataclass(frozen=True)
 class Status:
-    """One status message, decoded (SI units: rad, rad/s, N m; the robot's time in s)."""
+    """One status message, decoded (SI units: rad, rad/s, N m; the robot's time ``utime`` in
+    microseconds, as the message has it)."""
 
-    time_s: float
     utime: int
     position: np.ndarray
     velocity: np.ndarray
@@ -58,7 +72,7 @@ def decode_status(data: bytes) -> Status:
         message = lcmt_iiwa_status.decode(data)
     except ValueError:
         raise ValueError("a message on the status channel is not an lcmt_iiwa_status") from None
-    return Status(time_s=message.utime * 1e-6, utime=int(message.utime),
+    return Status(utime=int(message.utime),
                   position=np.array(message.joint_position_measured, dtype=float),
                   velocity=np.array(message.joint_velocity_estimated, dtype=float),
                   torque_commanded=np.array(message.joint_torque_commanded, dtype=float),

@@ -160,11 +160,16 @@ def make_sensors(scenario: Scenario) -> list:
 # ----- what a built diagram takes from its Context --------------------------------------
 
 
-def _set_initial_state(experiment: Experiment, context: Context, scenario: Scenario) -> None:
-    plant = experiment.loop.plant
+def set_initial_state(plant, context: Context, scenario: Scenario) -> None:
+    """Sets ``plant``'s positions and velocities in ``context`` (a root Context holding the
+    plant's) to ``scenario``'s initial state."""
     plant_context = plant.GetMyMutableContextFromRoot(context)
     plant.SetPositions(plant_context, np.radians(scenario.initial_position_deg))
     plant.SetVelocities(plant_context, np.radians(scenario.initial_velocity_deg_s))
+
+
+def _set_initial_state(experiment: Experiment, context: Context, scenario: Scenario) -> None:
+    set_initial_state(experiment.loop.plant, context, scenario)
 
 
 def _set_friction(experiment: Experiment, context: Context, scenario: Scenario) -> None:
@@ -173,11 +178,15 @@ def _set_friction(experiment: Experiment, context: Context, scenario: Scenario) 
         friction.set_friction(friction.GetMyMutableContextFromRoot(context), scenario.friction)
 
 
-def _set_payload(experiment: Experiment, context: Context, scenario: Scenario) -> None:
-    """A payload from the start; one attached later is attached by the run at its time
-    (``attach_payload``)."""
+def set_payload(plant, context: Context, scenario: Scenario) -> None:
+    """A payload from the start, in ``plant``'s parameters in ``context``; one attached later
+    is attached by the run at its time (``attach_payload``)."""
     if scenario.payload.mass_kg > 0 and scenario.payload.attach_time_s == 0.0:
-        attach_payload(experiment, context, scenario)
+        attach_payload(plant, context, scenario)
+
+
+def _set_payload(experiment: Experiment, context: Context, scenario: Scenario) -> None:
+    set_payload(experiment.loop.plant, context, scenario)
 
 
 # The scenario fields a built diagram takes from its Context, each with what sets it there.
@@ -201,10 +210,10 @@ def set_context(experiment: Experiment, context: Context, scenario: Scenario) ->
         setter(experiment, context, scenario)
 
 
-def attach_payload(experiment: Experiment, context: Context, scenario: Scenario) -> None:
-    """Adds ``scenario``'s payload (a point mass) to its link in the simulated plant."""
+def attach_payload(plant, context: Context, scenario: Scenario) -> None:
+    """Adds ``scenario``'s payload (a point mass) to its link in the simulated ``plant``'s
+    parameters in ``context`` (a root Context holding the plant's)."""
     payload = scenario.payload
-    plant = experiment.loop.plant
     try:
         body = plant.GetBodyByName(payload.link)
     except RuntimeError:

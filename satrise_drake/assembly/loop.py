@@ -155,10 +155,7 @@ def add_tracking_loop(
     if break_at == "state":
         measured = _loop_input(builder, 2 * n)
         builder.ExportOutput(state, "loop_output")
-    for sensor in sensors:
-        builder.AddSystem(sensor)
-        builder.Connect(measured, sensor.get_state_input_port())
-        measured = sensor.get_state_output_port()
+    measured = add_sensor_chain(builder, measured, sensors)
     builder.Connect(trajectory.GetOutputPort("desired_state"),
                     controller.GetInputPort("desired_state"))
     builder.Connect(measured, controller.GetInputPort("estimated_state"))
@@ -189,21 +186,7 @@ def add_tracking_loop(
         plant_torque = _loop_input(builder, n)
     builder.Connect(_to_actuation(builder, plant, plant_torque), plant.get_actuation_input_port())
 
-    forces = []
-    if friction is not None:
-        builder.AddSystem(friction)
-        builder.Connect(state, friction.get_state_input_port())
-        forces.append(friction.get_generalized_force_output_port())
-    if disturbance is not None:
-        builder.AddSystem(disturbance)
-        forces.append(disturbance.GetOutputPort("generalized_force"))
-    if len(forces) == 1:
-        builder.Connect(forces[0], plant.get_applied_generalized_force_input_port())
-    elif forces:
-        total = builder.AddSystem(Adder(len(forces), n))
-        for i, force in enumerate(forces):
-            builder.Connect(force, total.get_input_port(i))
-        builder.Connect(total.get_output_port(), plant.get_applied_generalized_force_input_port())
+    add_applied_forces(builder, plant, friction, disturbance)
 
     loop = TrackingLoop(plant=plant, trajectory=trajectory, controller=controller,
                         saturation=saturation, inertia_shaping=shaping, friction=friction,
@@ -226,6 +209,41 @@ def add_tracking_loop(
             logger.set_name(f"log_{name}")
             loop.loggers[name] = logger
     return loop
+
+
+def add_sensor_chain(builder: DiagramBuilder, state, sensors):
+    """Adds ``sensors`` (systems with a ``state`` input and output, not yet in the builder)
+    chained in order from the ``state`` port; returns the last one's output port (``state``
+    itself for none): the measured state."""
+    measured = state
+    for sensor in sensors:
+        builder.AddSystem(sensor)
+        builder.Connect(measured, sensor.get_state_input_port())
+        measured = sensor.get_state_output_port()
+    return measured
+
+
+def add_applied_forces(builder: DiagramBuilder, plant, friction=None, disturbance=None) -> None:
+    """Adds ``friction`` (a ``JointFriction`` fed the plant's true state) and ``disturbance``
+    (a source with a ``generalized_force`` output), either None, and connects their sum
+    (Drake's ``Adder`` when both) to the plant's applied generalized force. The same forces
+    act on the simulated loop's arm and on the robot behind driver messages
+    (``assembly.robot``)."""
+    forces = []
+    if friction is not None:
+        builder.AddSystem(friction)
+        builder.Connect(plant.get_state_output_port(), friction.get_state_input_port())
+        forces.append(friction.get_generalized_force_output_port())
+    if disturbance is not None:
+        builder.AddSystem(disturbance)
+        forces.append(disturbance.GetOutputPort("generalized_force"))
+    if len(forces) == 1:
+        builder.Connect(forces[0], plant.get_applied_generalized_force_input_port())
+    elif forces:
+        total = builder.AddSystem(Adder(len(forces), plant.num_velocities()))
+        for i, force in enumerate(forces):
+            builder.Connect(force, total.get_input_port(i))
+        builder.Connect(total.get_output_port(), plant.get_applied_generalized_force_input_port())
 
 
 def add_torque_path(builder: DiagramBuilder, control, estimated_state, controller_plant, *,

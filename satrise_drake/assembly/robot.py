@@ -22,7 +22,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import Adder
 
 from satrise_drake.assembly.driver_messages import (
     DriverChannels,
@@ -31,6 +30,7 @@ from satrise_drake.assembly.driver_messages import (
     drain,
 )
 from satrise_drake.assembly.experiment import make_disturbance, make_sensors
+from satrise_drake.assembly.loop import add_applied_forces, add_sensor_chain
 from satrise_drake.assembly.scenario import Scenario
 from satrise_drake.systems.command_guard import CommandGuard
 from satrise_drake.systems.friction import JointFriction
@@ -57,8 +57,8 @@ class Robot:
 def build_robot(scenario: Scenario, lcm, *, channels: DriverChannels | None = None,
                 hold_off_s: float | None = None, on_hold=None) -> Robot:
     """The robot of ``scenario`` (its plant, friction, disturbance and sensors; no
-    controller), its commands from ``lcm`` (a ``DrakeLcm``), every
-    ``scenario.control_period_s``.
+    controller; its initial state and payload are set in a Context by ``runs.robot``), its
+    commands from ``lcm`` (a ``DrakeLcm``), every ``scenario.control_period_s``.
 
     Raises:
         ValueError: the scenario is continuous (a robot's driver has a period).
@@ -84,26 +84,9 @@ def build_robot(scenario: Scenario, lcm, *, channels: DriverChannels | None = No
         on_hold=on_hold))
     guard.set_name("command_guard")
     builder.Connect(guard.get_applied_torque_output_port(), plant.get_actuation_input_port())
-    state = plant.get_state_output_port()
-    forces = [builder.AddSystem(JointFriction(scenario.friction, num_joints=n))]
-    builder.Connect(state, forces[0].get_state_input_port())
-    force_ports = [forces[0].get_generalized_force_output_port()]
-    disturbance = make_disturbance(scenario)
-    if disturbance is not None:
-        builder.AddSystem(disturbance)
-        force_ports.append(disturbance.GetOutputPort("generalized_force"))
-    if len(force_ports) == 1:
-        builder.Connect(force_ports[0], plant.get_applied_generalized_force_input_port())
-    else:
-        total = builder.AddSystem(Adder(len(force_ports), n))
-        for i, port in enumerate(force_ports):
-            builder.Connect(port, total.get_input_port(i))
-        builder.Connect(total.get_output_port(), plant.get_applied_generalized_force_input_port())
-    measured = state
-    for sensor in make_sensors(scenario):
-        builder.AddSystem(sensor)
-        builder.Connect(measured, sensor.get_state_input_port())
-        measured = sensor.get_state_output_port()
+    add_applied_forces(builder, plant, JointFriction(scenario.friction, num_joints=n),
+                       make_disturbance(scenario))
+    measured = add_sensor_chain(builder, plant.get_state_output_port(), make_sensors(scenario))
     builder.ExportOutput(measured, "measured_state")
     builder.ExportOutput(guard.get_commanded_torque_output_port(), "commanded_torque")
     builder.ExportOutput(guard.get_applied_torque_output_port(), "applied_torque")

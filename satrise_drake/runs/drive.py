@@ -27,7 +27,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.lcm import DrakeLcm
 
 from satrise_drake.assembly.drive import build_drive_controller
 from satrise_drake.assembly.driver_messages import (
@@ -37,6 +36,7 @@ from satrise_drake.assembly.driver_messages import (
     decode_status,
     drain,
     encode_command,
+    open_lcm,
 )
 from satrise_drake.assembly.scenario import Scenario
 from satrise_drake.runs.realtime import collector_paused
@@ -98,8 +98,8 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
     if not (math.isfinite(watchdog) and watchdog >= period):
         raise ValueError(f"the watchdog must be at least one period ({period:g} s); got "
                          f"{watchdog}")
-    lcm = lcm if lcm is not None else _open(settings.lcm_url)
-    record = _open(f"file://{settings.lcm_log}?mode=w") if settings.lcm_log else None
+    lcm = lcm if lcm is not None else open_lcm(settings.lcm_url)
+    record = open_lcm(f"file://{settings.lcm_log}?mode=w") if settings.lcm_log else None
     inbox = Inbox(lcm, settings.channels.status)
     if on_listening is not None:
         on_listening()
@@ -114,6 +114,10 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
         if record is not None:
             record.Publish(settings.channels.command, data)
 
+    def stop(status) -> None:
+        """Zero torque answering ``status``, ``STOP_REPEATS`` times."""
+        send(status.utime, status.position, np.zeros(n), repeat=STOP_REPEATS)
+
     with collector_paused():
         status = _wait_first(lcm, inbox, settings)
         data, arrival, previous_arrival = inbox.data, inbox.arrived, None
@@ -126,11 +130,11 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
                 try:
                     tau = sampler.torque(status)
                 except ClockWentBack as error:
-                    send(status.utime, status.position, np.zeros(n), repeat=STOP_REPEATS)
+                    stop(status)
                     raise RobotLost(f"{error}; sent zero torque and stopped") from None
                 t = sampler.time_of(status)
                 if not finite(tau):
-                    send(status.utime, status.position, np.zeros(n), repeat=STOP_REPEATS)
+                    stop(status)
                     raise RobotLost(f"the controller's torque went non-finite at t = {t:.3f} s; "
                                     "sent zero torque and stopped")
                 send(status.utime, status.position, tau)
@@ -145,10 +149,10 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
                 if t >= duration - 0.5 * period or sampler.full:
                     break
                 previous_arrival = arrival
-                data = _wait_next(lcm, inbox, watchdog, t, period, send, status)
+                data = _wait_next(lcm, inbox, watchdog, t, period, stop, status)
                 arrival, status = inbox.arrived, decode_status(data)
         except KeyboardInterrupt:
-            send(status.utime, status.position, np.zeros(n), repeat=STOP_REPEATS)
+            stop(status)
             raise
         finally:
             record = None  # the log file is closed with its LCM
@@ -156,14 +160,6 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
     k = sampler.k
     return DriveResult(sampler.run(wall), Timing(periods[:k], latency[:k], compute[:k],
                                                  sampler.missed, period))
-
-
-def _open(url: str) -> DrakeLcm:
-    try:
-        return DrakeLcm(url)
-    except RuntimeError as error:
-        raise ValueError(f"cannot open LCM at {url!r}: "
-                         f"{str(error).strip().splitlines()[0]}") from None
 
 
 def _wait_first(lcm, inbox: Inbox, settings: DriveSettings):
@@ -176,10 +172,10 @@ def _wait_first(lcm, inbox: Inbox, settings: DriveSettings):
     return decode_status(inbox.take())
 
 
-def _wait_next(lcm, inbox: Inbox, watchdog: float, t: float, period: float, send,
+def _wait_next(lcm, inbox: Inbox, watchdog: float, t: float, period: float, stop,
                status) -> bytes:
-    """The next status's bytes (the newest, if several came); past the watchdog, zero
-    torque is sent and ``RobotLost`` raised.
+    """The next status's bytes (the newest, if several came); past the watchdog,
+    ``stop(status)`` (zero torque) and ``RobotLost``.
 
     It waits in the socket (woken by the status, at most a millisecond at a time, to watch
     the clock): on the 2-core machine this was measured on (``docs/lab.md``), a controller
@@ -194,7 +190,7 @@ def _wait_next(lcm, inbox: Inbox, watchdog: float, t: float, period: float, send
             return data
         age = time.perf_counter() - last
         if age > watchdog:
-            send(status.utime, status.position, np.zeros(len(status.position)), repeat=STOP_REPEATS)
+            stop(status)
             raise RobotLost(f"no status from the robot for {age * 1e3:.1f} ms after t = "
                             f"{t:.3f} s (the watchdog is {watchdog * 1e3:g} ms, "
                             f"{watchdog / period:g} periods); sent zero torque and stopped")

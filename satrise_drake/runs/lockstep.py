@@ -21,7 +21,7 @@ from satrise_drake.assembly.drive import build_drive_controller
 from satrise_drake.assembly.driver_messages import DriverChannels, Status, encode_command
 from satrise_drake.assembly.robot import build_robot
 from satrise_drake.assembly.scenario import Scenario
-from satrise_drake.runs.robot import robot_simulator
+from satrise_drake.runs.robot import advance_robot, robot_simulator
 from satrise_drake.runs.run import Run
 from satrise_drake.runs.sampling import Sampler, finite
 
@@ -55,7 +55,7 @@ def lockstep(scenario: Scenario, controller: str, *, duration_s: float | None = 
     for k in range(steps + 1):
         state, commanded, applied = (port.Eval(context).copy() for port in ports)
         utime = round(k * period * 1e6)
-        status = Status(k * period, utime, state[:n], state[n:], commanded, applied)
+        status = Status(utime, state[:n], state[n:], commanded, applied)
         tau = sampler.torque(status)
         if not finite(tau):
             failure = f"the controller's torque went non-finite at t = {k * period:.3f} s"
@@ -69,7 +69,7 @@ def lockstep(scenario: Scenario, controller: str, *, duration_s: float | None = 
             lcm.Publish(channels.command, command)
         # With the delay, the period to t_{k+1} runs on the answer to t_{k-1} (the guard
         # takes it at t_k); this answer comes after, for the guard at t_{k+1}.
-        simulator.AdvanceTo((k + 1) * period)
+        advance_robot(simulator, robot, s, (k + 1) * period)
         if delay_periods == 1:
             lcm.Publish(channels.command, command)
     return sampler.run(time.perf_counter() - start, failure)

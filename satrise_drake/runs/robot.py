@@ -16,15 +16,15 @@ import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 
-import numpy as np
-from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 
 from satrise_drake.assembly.driver_messages import (
     DEFAULT_LCM_URL,
     DriverChannels,
     encode_status,
+    open_lcm,
 )
+from satrise_drake.assembly.experiment import attach_payload, set_initial_state, set_payload
 from satrise_drake.assembly.robot import Robot, build_robot
 from satrise_drake.assembly.scenario import Scenario
 from satrise_drake.runs.realtime import collector_paused, wait_until
@@ -63,16 +63,25 @@ class RobotReport:
 
 def robot_simulator(robot: Robot, scenario: Scenario) -> tuple[Simulator, list]:
     """A Simulator of ``robot`` set up as ``simulate``'s (``configure_simulator``), the arm at
-    the scenario's initial state, and the ports a status is read from: ``measured_state``,
-    ``commanded_torque``, ``applied_torque``."""
+    the scenario's initial state (a payload from the start attached), and the ports a status
+    is read from: ``measured_state``, ``commanded_torque``, ``applied_torque``."""
     simulator = configure_simulator(Simulator(robot.diagram), scenario.simulation)
     context = simulator.get_mutable_context()
-    plant_context = robot.plant.GetMyMutableContextFromRoot(context)
-    robot.plant.SetPositions(plant_context, np.radians(scenario.initial_position_deg))
-    robot.plant.SetVelocities(plant_context, np.radians(scenario.initial_velocity_deg_s))
+    set_initial_state(robot.plant, context, scenario)
+    set_payload(robot.plant, context, scenario)
     ports = [robot.diagram.GetOutputPort(name) for name in
              ("measured_state", "commanded_torque", "applied_torque")]
     return simulator, ports
+
+
+def advance_robot(simulator: Simulator, robot: Robot, scenario: Scenario, t: float) -> None:
+    """Advances ``robot``'s ``simulator`` to ``t``; a payload attached later than the start
+    is attached on the way, at its time, between steps (as ``simulate`` does)."""
+    payload = scenario.payload
+    if payload.mass_kg > 0 and simulator.get_context().get_time() < payload.attach_time_s <= t:
+        simulator.AdvanceTo(payload.attach_time_s)
+        attach_payload(robot.plant, simulator.get_mutable_context(), scenario)
+    simulator.AdvanceTo(t)
 
 
 def run_robot(scenario: Scenario, *, lcm_url: str = DEFAULT_LCM_URL,
@@ -87,11 +96,7 @@ def run_robot(scenario: Scenario, *, lcm_url: str = DEFAULT_LCM_URL,
     Raises:
         ValueError: one line, for a scenario without a control period or a bad LCM URL.
     """
-    try:
-        lcm = DrakeLcm(lcm_url)
-    except RuntimeError as error:
-        raise ValueError(f"cannot open LCM at {lcm_url!r}: "
-                         f"{str(error).strip().splitlines()[0]}") from None
+    lcm = open_lcm(lcm_url)
     holds = []
 
     def hold(t: float, holding: bool) -> None:
@@ -121,7 +126,7 @@ def run_robot(scenario: Scenario, *, lcm_url: str = DEFAULT_LCM_URL,
                 if (k + 1) * period > duration_s + 1e-9:
                     break
                 k += 1
-                simulator.AdvanceTo(k * period)
+                advance_robot(simulator, robot, scenario, k * period)
                 if wait_until(start + k * period) > 0.0:
                     overruns += 1
         except KeyboardInterrupt:

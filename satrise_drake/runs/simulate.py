@@ -114,7 +114,7 @@ class Runner:
                 failure = _advance(simulator, attach_at)
                 if failure:
                     break
-                attach_payload(experiment, context, scenario)  # a parameter change between steps
+                attach_payload(experiment.loop.plant, context, scenario)  # a parameter change between steps
             failure = _advance(simulator, t) or _non_finite(experiment, context)
             if progress is not None:
                 progress(context.get_time(), duration)
