@@ -59,7 +59,7 @@ OTHER_CHANGES = {
     "controller_inertia_scale": lambda s: setattr(s, "controller_inertia_scale", 1.1),
     "actuator_limit_scale": lambda s: setattr(s, "actuator_limit_scale", 0.9),
     "simulation": lambda s: setattr(s.simulation, "log_period_s", 2e-3),
-    "model_options": lambda s: setattr(s.model_options.base, "xyz_m", [0.0, 0.0, 0.5]),
+    "model_options": lambda s: setattr(s.model_options.base.pose, "translation", [0.0, 0.0, 0.5]),
     "trajectory_from_initial_position": lambda s: setattr(
         s, "trajectory_from_initial_position", True),
     "waypoints_file": lambda s: setattr(s, "waypoints_file", os.path.join(

@@ -9,6 +9,7 @@ import re
 import numpy as np
 import pytest
 from helpers import published_robots, run_cli
+from pydrake.common.schema import Transform
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.parsing import PackageMap, Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
@@ -58,8 +59,9 @@ def panda_by_hand(robots, *, builder=None, pose=None):
 def test_the_panda_loads_as_published_and_matches_the_plant_built_by_hand():
     robots = published_robots()
     pose = RigidTransform(RollPitchYaw(np.radians([0.0, 0.0, 30.0])), [0.1, -0.2, 0.3])
-    options = ModelOptions(locked_joints=FINGERS,
-                           base=BaseWeld(xyz_m=[0.1, -0.2, 0.3], rpy_deg=[0.0, 0.0, 30.0]))
+    base = BaseWeld(pose=Transform(translation=[0.1, -0.2, 0.3]))
+    base.pose.set_rotation_rpy_deg([0.0, 0.0, 30.0])
+    options = ModelOptions(locked_joints=FINGERS, base=base)
     ours, theirs = load_arm(PANDA, options=options), panda_by_hand(robots, pose=pose)
     assert ours.num_velocities() == theirs.num_velocities() == 7
     assert ours.num_actuators() == 7

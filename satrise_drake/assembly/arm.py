@@ -1,36 +1,49 @@
 """Loading an arm from its own description into a continuous-time ``MultibodyPlant``.
 
-Any URDF, SDFormat or MJCF file that Drake parses, as published: ``package://`` URIs are
-resolved by a package map (``ModelOptions.packages``, the ``package.xml`` files beside or
-above the model, and the packages installed under ``site-packages/cmeel.prefix/share``,
-each by the name its ``package.xml`` declares and by its folder's name); Drake's warnings
-are shown once and are not fatal (``strict`` makes them errors); a base that floats is
-welded to the world at a given pose; joints can be locked (welded at a position: a
-gripper's fingers); each remaining joint without an actuator gets one, its effort limit the
-description's ``<limit effort>``; collision geometry is dropped unless kept (an arm in free
-space needs none, and Drake cannot take STL collision meshes), visual meshes kept.
+Any URDF, SDFormat or MJCF file that Drake parses, as published. ``package://`` URIs are
+resolved by Drake's ``PackageMap``: the packages of ``ModelOptions.packages``, then the
+``package.xml`` files beside or above the model (``AddPackageXml``), then the packages
+installed under ``site-packages/cmeel.prefix/share`` (``PopulateFromFolder``). Drake's
+warnings are shown once and are not fatal (``strict`` makes them errors). A base that floats
+is welded to the world at a pose (Drake's schema ``Transform``); joints can be locked (welded
+at a position: a gripper's fingers); each remaining joint without an actuator gets one, its
+effort limit the description's; an actuator's rotor inertia and gear ratio (Drake's
+``drake:rotor_inertia``, ``drake:gear_ratio``, or the options) add the reflected inertia to
+the joint. Collision geometry is dropped unless kept (an arm in free space needs none, and
+Drake cannot take STL collision meshes); visual meshes are kept.
+
+The file is parsed by Drake itself. Where a scene graph registers the geometry and the
+description has collision elements, Drake is given the file's text without them (Drake's
+scene graph processes a collision mesh the moment it is registered), every relative file
+reference made absolute, nothing else changed: ``drake:`` attributes with or without their
+``xmlns``, repeated materials and relative mesh paths load as Drake loads the file. What Drake
+leaves out of the plant it simulates (a mimic joint's coupling, a transmission's reduction, a
+joint's friction attribute) is said, one line each, in ``ModelFacts.notes``.
 """
+
 
 import functools
 import glob
-import json
 import logging
 import math
 import os
 import re
 import sys
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from importlib import resources
-from xml.etree import ElementTree
+from xml.parsers import expat
 
 import numpy as np
 from pydrake.common.eigen_geometry import AngleAxis
-from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.common.schema import Transform
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import PackageMap, Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.multibody.tree import BodyIndex, WeldJoint
 from pydrake.systems.framework import DiagramBuilder
 
+from satrise_drake.assembly.description import DescriptionFacts, read_description
 from satrise_drake.systems.per_joint import describe
 
 # The description formats Drake parses, by file ending.
@@ -60,10 +73,26 @@ class BaseWeld:
     # The frame welded to the world; empty: the model's root link, where it floats (a
     # description with its own joint to the world keeps it).
     frame: str = ""
-    # Its position in the world [m].
-    xyz_m: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-    # Its orientation, roll-pitch-yaw about the world's axes [deg].
-    rpy_deg: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    # Its pose in the world: Drake's schema Transform, e.g. {translation: [0, 0, 0.5],
+    # rotation: !Rpy {deg: [0, 0, 30]}} (translation [m]; its base_frame, if given, must be
+    # the world).
+    pose: Transform = field(default_factory=Transform)
+
+    def _text(self) -> str:
+        return yaml_dump_typed(self)
+
+    def __eq__(self, other) -> bool:
+        # pydrake's Transform compares by identity: compare the YAML it writes.
+        return isinstance(other, BaseWeld) and self._text() == other._text()
+
+    def __reduce__(self):
+        # pydrake's Transform does not pickle (a scenario crosses to Dask workers by
+        # pickle): carry its YAML instead.
+        return (_base_weld, (self._text(),))
+
+
+def _base_weld(text: str) -> BaseWeld:
+    return yaml_load_typed(schema=BaseWeld, data=text)
 
 
 @dataclass
@@ -78,75 +107,110 @@ class ModelOptions:
     # Where the base is welded.
     base: BaseWeld = field(default_factory=BaseWeld)
     # Joints held at fixed positions (welded there): name -> position [deg for a revolute
-    # joint, m for a prismatic one].
+    # or screw joint, m for a prismatic one; 0 for a joint of several degrees of freedom,
+    # which is held at its default pose].
     locked_joints: dict[str, float] = field(default_factory=dict)
     # Keep the collision geometry (needed for contact only).
     collisions: bool = False
+    # Per joint name, its actuator's rotor inertia [kg m^2] and gear ratio [-]: the plant
+    # adds the reflected inertia rotor_inertia * gear_ratio^2 to the joint (Drake's
+    # JointActuator rotor inertia and gear ratio). Where the description gives them
+    # (drake:rotor_inertia, drake:gear_ratio) they are kept unless given here.
+    rotor_inertia_kg_m2: dict[str, float] = field(default_factory=dict)
+    gear_ratio: dict[str, float] = field(default_factory=dict)
 
     def key(self) -> str:
         """The options as text (equal keys: the same plant)."""
-        return json.dumps(asdict(self), sort_keys=True)
+        return yaml_dump_typed(self)
+
+
+# ----- packages ------------------------------------------------------------------------
+
+
+def _share_folders() -> list[str]:
+    """The ``cmeel.prefix/share`` folders on ``sys.path`` (where robotics packages on the
+    package index install their descriptions)."""
+    folders = []
+    for entry in sys.path:
+        share = os.path.join(entry, "cmeel.prefix", "share")
+        if os.path.isdir(share) and share not in folders:
+            folders.append(share)
+    return folders
+
+
+@functools.lru_cache(maxsize=8)
+def _installed_map(shares: tuple[str, ...], stamps: tuple[int, ...]) -> PackageMap:
+    packages = PackageMap.MakeEmpty()
+    for share in shares:
+        for xml in sorted(glob.glob(os.path.join(share, "*", "package.xml"))):
+            _add_package_xml(packages, xml)
+    return packages
+
+
+def _installed() -> PackageMap:
+    shares = tuple(_share_folders())
+    return _installed_map(shares, tuple(os.stat(share).st_mtime_ns for share in shares))
 
 
 def installed_packages() -> dict[str, str]:
     """Package name -> folder of the robot description packages installed with Python
     (``site-packages/cmeel.prefix/share/NAME/package.xml``, the layout of the robotics
-    packages on the package index, example-robot-data's among them), each under its
-    folder's name and the name its ``package.xml`` declares."""
-    found = {}
-    for entry in sys.path:
-        for xml in sorted(glob.glob(os.path.join(entry, "cmeel.prefix", "share", "*",
-                                                 "package.xml"))):
-            folder = os.path.dirname(xml)
-            found.setdefault(os.path.basename(folder), folder)
-            declared = _declared_name(xml)
-            if declared:
-                found.setdefault(declared, folder)
-    return found
+    packages on the package index, example-robot-data's among them), each under the name
+    its ``package.xml`` declares and under its folder's name."""
+    packages = _installed()
+    return {name: packages.GetPath(name) for name in sorted(packages.GetPackageNames())}
 
 
-def _declared_name(package_xml: str) -> str:
+def _add_package_xml(packages: PackageMap, xml: str) -> None:
+    """Adds the package of ``xml`` (Drake's ``AddPackageXml``) under the name it declares
+    and under its folder's name, unless known: published descriptions name their package
+    either way (example-robot-data's URIs say ``example-robot-data``, its ``package.xml``
+    ``example_robot_descriptions``)."""
+    found = PackageMap.MakeEmpty()
     try:
-        name = ElementTree.parse(package_xml).getroot().findtext("name")
-    except (ElementTree.ParseError, OSError):
-        return ""
-    return (name or "").strip()
+        found.AddPackageXml(xml)
+    except RuntimeError:
+        return  # not a package.xml Drake reads (no name): not a package
+    folder = os.path.dirname(os.path.abspath(xml))
+    if not found.Contains(os.path.basename(folder)):
+        found.Add(os.path.basename(folder), folder)
+    _merge(packages, found)
 
 
-def package_map(model_file: str, options: "ModelOptions") -> PackageMap:
+def _merge(packages: PackageMap, other: PackageMap) -> None:
+    for name in other.GetPackageNames():
+        if not packages.Contains(name):
+            packages.Add(name, other.GetPath(name))
+
+
+def package_map(model_file: str, options: ModelOptions) -> PackageMap:
     """The package map a model is parsed with (see the module docstring): the options'
-    packages first, then the ``package.xml`` files above ``model_file``, then the installed
-    ones.
+    packages first, then the ``package.xml`` files beside and above ``model_file``, then
+    the installed ones.
 
     Raises:
         ValueError: a package folder of the options does not exist.
     """
     packages = PackageMap.MakeEmpty()
-
-    def add(name: str, folder: str) -> None:
-        if name and not packages.Contains(name):
-            packages.Add(name, folder)
-
     for name, folder in options.packages.items():
         folder = os.path.abspath(folder)
         if not os.path.isdir(folder):
             raise ValueError(f"model_options.packages: the folder of package {name!r} does "
                              f"not exist: {folder!r}")
-        add(name, folder)
+        if not packages.Contains(name):
+            packages.Add(name, folder)
     folder = os.path.dirname(os.path.abspath(model_file)) if model_file else ""
     while folder:  # the package.xml files beside and above the model
         xml = os.path.join(folder, "package.xml")
         if os.path.isfile(xml):
-            add(_declared_name(xml), folder)
-            add(os.path.basename(folder), folder)
+            _add_package_xml(packages, xml)
         parent = os.path.dirname(folder)
         folder = "" if parent == folder else parent
-    for name, folder in installed_packages().items():
-        add(name, folder)
+    _merge(packages, _installed())
     return packages
 
 
-def resolve_model_path(path: str, options: "ModelOptions | None" = None) -> str:
+def resolve_model_path(path: str, options: ModelOptions | None = None) -> str:
     """An existing description file: ``path`` as given, relative to the shipped models
     folder, or a ``package://NAME/...`` URI of a known package."""
     if not isinstance(path, str) or not path:
@@ -177,62 +241,86 @@ def description_format(path: str) -> str:
     return kind
 
 
-def _without_collisions(path: str, kind: str) -> str:
-    """The description's text without its collision elements, its relative mesh paths made
-    absolute (the text is parsed from elsewhere)."""
-    tree = ElementTree.parse(path)
-    root = tree.getroot()
-    for parent in root.iter():
-        for child in list(parent):
-            if child.tag == "collision":
-                parent.remove(child)
-    folder = os.path.dirname(path)
-    for element in root.iter():
-        if kind == "urdf" and element.tag == "mesh" and "filename" in element.attrib:
-            element.set("filename", _absolute(element.attrib["filename"], folder))
-        if kind == "sdf" and element.tag == "uri" and element.text:
-            element.text = _absolute(element.text.strip(), folder)
-    return ElementTree.tostring(root, encoding="unicode")
+# ----- the description's text, for Drake's string parser -------------------------------
 
 
-def _absolute(reference: str, folder: str) -> str:
-    if "://" in reference or os.path.isabs(reference):
-        return reference
-    return os.path.normpath(os.path.join(folder, reference))
+def _spans(data: bytes, tags: tuple[str, ...]) -> list[tuple[int, int]] | None:
+    """The byte spans of the elements named ``tags`` in ``data`` (outermost only), or None
+    where expat cannot read it (Drake then names the problem). Read without namespace
+    processing, as Drake reads it."""
+    spans, open_at, depth = [], [], [0]
+    parser = expat.ParserCreate()
 
+    def start(tag, attributes):
+        if tag in tags:
+            if depth[0] == 0:
+                begin = parser.CurrentByteIndex
+                close = data.index(b">", begin)  # the start tag's end
+                # An empty element (<tag .../>) ends with its start tag.
+                open_at.append((begin, close + 1 if data[close - 1:close] == b"/" else None))
+            depth[0] += 1
 
-def joint_efforts(path: str) -> dict[str, float]:
-    """Joint name -> its effort limit in the description (URDF ``<limit effort>``, SDFormat
-    ``<axis><limit><effort>``; none for MJCF)."""
-    kind = description_format(path)
-    efforts = {}
-    if kind == "mjcf":
-        return efforts
+    def end(tag):
+        if tag in tags:
+            depth[0] -= 1
+            if depth[0] == 0:
+                begin, stop = open_at.pop()
+                if stop is None:  # at "</tag>"
+                    stop = data.index(b">", parser.CurrentByteIndex) + 1
+                spans.append((begin, stop))
+
+    parser.StartElementHandler, parser.EndElementHandler = start, end
     try:
-        root = ElementTree.parse(path).getroot()
-    except (ElementTree.ParseError, OSError):
-        return efforts
-    for joint in root.iter("joint"):
-        name = joint.get("name")
-        text = None
-        if kind == "urdf":
-            limit = joint.find("limit")
-            text = limit.get("effort") if limit is not None else None
-        else:
-            text = joint.findtext("axis/limit/effort")
-        try:
-            value = float(text) if text is not None else math.nan
-        except ValueError:
-            value = math.nan
-        if name and math.isfinite(value) and value > 0:
-            efforts[name] = value
-    return efforts
+        parser.Parse(data, True)
+    except expat.ExpatError:
+        return None
+    return spans
+
+
+_URDF_REFERENCE = re.compile(rb"""(\bfilename\s*=\s*)(["'])(.*?)\2""", re.DOTALL)
+_SDF_REFERENCE = re.compile(rb"(<uri>\s*)(.*?)(\s*</uri>)", re.DOTALL)
+
+
+def _description_text(path: str, kind: str, drop: tuple[str, ...]) -> str | None:
+    """The text of the description at ``path`` without its ``drop`` elements, its relative
+    file references made absolute (a string has no folder of its own), everything else as
+    written; None where nothing is dropped (the file itself is parsed) or expat cannot
+    read it."""
+    with open(path, "rb") as stream:
+        data = stream.read()
+    spans = _spans(data, drop)
+    if not spans:
+        return None
+    kept, position = [], 0
+    for begin, stop in spans:
+        kept.append(data[position:begin])
+        position = stop
+    kept.append(data[position:])
+    text = b"".join(kept)
+    folder = os.path.dirname(path).encode()
+
+    def absolute(reference: bytes) -> bytes:
+        # Drake's string parser takes a file only as an absolute file:// URI.
+        if b"://" in reference:
+            return reference
+        return b"file://" + os.path.normpath(os.path.join(folder, reference))
+
+    if kind == "urdf":
+        text = _URDF_REFERENCE.sub(lambda m: m.group(1) + m.group(2) + absolute(m.group(3))
+                                   + m.group(2), text)
+    elif kind == "sdf":
+        text = _SDF_REFERENCE.sub(lambda m: m.group(1) + absolute(m.group(2).strip())
+                                  + m.group(3), text)
+    return text.decode("utf-8", errors="replace")
+
+
+# ----- Drake's messages ------------------------------------------------------------------
 
 
 class _Once(logging.Filter):
     """Lets each of Drake's parser warnings through once per process: the same warning of
-    another line, or of the same file parsed again (the model without its collisions, the
-    controller's copy), is not repeated."""
+    another line, or of the same file parsed again (the controller's copy, the animation),
+    is not repeated."""
 
     def __init__(self):
         super().__init__()
@@ -242,8 +330,7 @@ class _Once(logging.Filter):
         message = record.getMessage()
         if any(sign in message for sign in _ALTERED):
             return True  # the loader refuses the model on it, every time it is parsed
-        # "<file>:<line>: warning: <text>": the text alone says what is wrong.
-        key = message.split(": warning: ", 1)[-1]
+        key = _warning_text(message)
         if key in self.seen:
             return False
         self.seen.add(key)
@@ -256,18 +343,43 @@ logging.getLogger("drake").addFilter(_ONCE)
 # Drake's parser warnings that mean the plant is not what the file describes.
 _ALTERED = ("While parsing inertia", "central inertia", "triangle inequality",
             "not physically valid", "non-physical")
+# Drake's warnings that the notes say per joint instead (``_notes``).
+_SAID_PER_JOINT = ("'friction' attribute", "mechanicalReduction", "mimic")
 
 
-class _Heard(logging.Handler):
-    """Collects the messages of Drake's logger while a model is parsed (what passes the
-    ``_Once`` filter: every message that alters the model does)."""
+def _warning_text(message: str) -> str:
+    """"<file>:<line>: warning: <text>": the text alone says what is wrong."""
+    return " ".join(message.split(": warning: ", 1)[-1].split())
+
+
+class _Heard(logging.Filter):
+    """Records every warning of Drake's logger while a model is parsed, also one that
+    ``_Once`` keeps from being shown again (it stands before ``_Once`` on the logger)."""
 
     def __init__(self):
-        super().__init__(logging.WARNING)
+        super().__init__()
         self.messages: list[str] = []
 
-    def emit(self, record: logging.LogRecord) -> None:
-        self.messages.append(record.getMessage())
+    def filter(self, record: logging.LogRecord) -> bool:
+        if record.levelno >= logging.WARNING:
+            self.messages.append(record.getMessage())
+        return True
+
+
+class _Listening:
+    """While a model is parsed: the messages Drake gives (``_Heard``)."""
+
+    def __enter__(self) -> _Heard:
+        self.heard = _Heard()
+        self.logger = logging.getLogger("drake")
+        self.logger.filters.insert(0, self.heard)
+        return self.heard
+
+    def __exit__(self, *exc) -> None:
+        self.logger.removeFilter(self.heard)
+
+
+# ----- loading ---------------------------------------------------------------------------
 
 
 def load_arm(model: str, builder: DiagramBuilder | None = None,
@@ -282,28 +394,38 @@ def load_arm(model: str, builder: DiagramBuilder | None = None,
     Raises:
         ValueError: one line naming the model, and the joint or body and what to set: the
             file is missing, malformed or not a chain this package can drive (one actuated
-            degree of freedom per joint, nq == nv, physical inertias).
+            degree of freedom per joint, nq == nv, physical inertias, a mass on every
+            moving joint).
     """
     if builder is not None:
         plant, _ = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
     else:
         plant = MultibodyPlant(time_step=0.0)
-    path, _ = add_arm(plant, model, options, geometry=builder is not None)
+    loaded = add_arm(plant, model, options, geometry=builder is not None)
     if not gravity:
         plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
     plant.Finalize()
-    _check_chain(plant, path)
+    _check_chain(plant, loaded.path)
     return plant
 
 
+@dataclass
+class LoadedArm:
+    """What ``add_arm`` added: the description's path, its model instances, and the notes
+    on what Drake left out of the plant (one line each)."""
+
+    path: str
+    instances: list
+    notes: list[str] = field(default_factory=list)
+
+
 def add_arm(plant: MultibodyPlant, model: str, options: ModelOptions | None = None, *,
-            scope: str = "", geometry: bool = True) -> tuple[str, list]:
+            scope: str = "", geometry: bool = True) -> LoadedArm:
     """Adds ``model`` to ``plant`` (not yet finalized) with ``options``: parsed, its base
     welded, its joints locked, actuators added (see the module docstring); with ``scope``
     its model instances are named ``scope::...`` (a second copy in the same plant: the
-    animation's ghost). ``geometry`` False parses the file as it is (a plant without a
-    scene graph registers no geometry). Returns the description's path and the model
-    instances added.
+    animation's ghost). ``geometry`` False: the plant registers no geometry (it has no
+    scene graph), so the file is parsed as it is.
 
     Raises:
         ValueError: as ``load_arm``.
@@ -311,39 +433,71 @@ def add_arm(plant: MultibodyPlant, model: str, options: ModelOptions | None = No
     options = options or ModelOptions()
     path = resolve_model_path(model, options)
     kind = description_format(path)
-    parser = Parser(plant, scope) if scope else Parser(plant)
-    parser.package_map().AddMap(package_map(path, options))
-    if options.strict:
-        parser.SetStrictParsing()
-    heard = _Heard()
-    logging.getLogger("drake").addHandler(heard)
-    try:
-        if geometry and not options.collisions and kind in ("urdf", "sdf"):
-            instances = parser.AddModelsFromString(_without_collisions(path, kind), kind)
-        else:
-            instances = parser.AddModels(path)
-    except Exception as error:  # noqa: BLE001 (Drake's parser raises RuntimeError, SyntaxError...)
-        first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
-        first = first.split(": error: ", 1)[-1]  # the file is named already
-        first = re.sub(r"Failure at \S+ in \w+\(\): ", "", first)  # Drake's source location
-        raise ValueError(f"cannot load model {path!r}: {first[:200]}") from None
-    finally:
-        logging.getLogger("drake").removeHandler(heard)
+    facts = read_description(path)
+    drop = () if (options.collisions or not geometry or kind == "mjcf") else ("collision",)
+    notes: list[str] = []
+    if kind == "urdf" and facts.mimics and _refuses_mimic(path, options):
+        drop += ("mimic",)
+        notes.append("Drake refuses a <mimic> element of this description in a continuous "
+                     "plant (a joint of no degree of freedom mimics one); the mimic elements "
+                     "were left out before parsing (Drake applies their couplings only in a "
+                     "discrete plant)")
+    with _Listening() as heard:
+        instances = _parse(plant, path, kind, options, scope, drop)
     for message in heard.messages:
         # Not a tag Drake ignores: a body whose inertia Drake replaced is not the arm
         # described, and a run on it would be silently wrong.
         if any(sign in message for sign in _ALTERED):
-            text = " ".join(message.split(": warning: ", 1)[-1].split())
-            raise ValueError(f"cannot load model {path!r}: {text[:200]} (fix the description; "
-                             "Drake would simulate another inertia)")
+            raise ValueError(f"cannot load model {path!r}: {_warning_text(message)[:200]} (fix "
+                             "the description; Drake would simulate another inertia)")
     _weld_base(plant, instances, options.base, path)
     # A description's constraints (a mimic joint's coupling) act only in a discrete plant;
     # in this continuous one they would do nothing, and they keep joints from being locked.
     for constraint in plant.GetConstraintIds():
         plant.RemoveConstraint(constraint)
     _lock_joints(plant, instances, options.locked_joints, path)
-    _add_actuators(plant, instances, joint_efforts(path), path)
-    return path, list(instances)
+    _add_actuators(plant, instances, facts, options, path)
+    notes += _notes(plant, instances, facts, options, heard.messages)
+    return LoadedArm(path, list(instances), notes)
+
+
+def _parser(plant, path: str, options: ModelOptions, scope: str) -> Parser:
+    parser = Parser(plant, scope) if scope else Parser(plant)
+    parser.package_map().AddMap(package_map(path, options))
+    if options.strict:
+        parser.SetStrictParsing()
+    return parser
+
+
+def _parse(plant, path: str, kind: str, options: ModelOptions, scope: str,
+           drop: tuple[str, ...]) -> list:
+    parser = _parser(plant, path, options, scope)
+    try:
+        text = _description_text(path, kind, drop) if drop else None
+        if text is None:
+            return parser.AddModels(path)
+        return parser.AddModelsFromString(text, kind)
+    except Exception as error:  # noqa: BLE001 (Drake's parser raises RuntimeError, SyntaxError...)
+        raise ValueError(f"cannot load model {path!r}: {_first_line(error)}") from None
+
+
+def _first_line(error: Exception) -> str:
+    first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+    first = first.split(": error: ", 1)[-1]  # the file is named already
+    first = re.sub(r"Failure at \S+ in \w+\(\): ", "", first)  # Drake's source location
+    return first[:200]
+
+
+def _refuses_mimic(path: str, options: ModelOptions) -> bool:
+    """Whether Drake's URDF parser refuses a ``<mimic>`` of the file in a continuous plant
+    (a mimic between joints of different degrees of freedom is an error there, while a
+    discrete plant of another solver ignores it with a warning)."""
+    scratch = MultibodyPlant(time_step=0.0)
+    try:
+        _parser(scratch, path, ModelOptions(packages=options.packages), "").AddModels(path)
+    except Exception as error:  # noqa: BLE001
+        return "mimic" in str(error)
+    return False
 
 
 def _root_bodies(plant: MultibodyPlant, instances) -> list:
@@ -384,16 +538,23 @@ def _weld_base(plant: MultibodyPlant, instances, base: BaseWeld, path: str) -> N
 
 
 def _pose(base: BaseWeld, path: str) -> RigidTransform:
-    xyz, rpy = np.asarray(base.xyz_m, dtype=float), np.asarray(base.rpy_deg, dtype=float)
-    if xyz.shape != (3,) or rpy.shape != (3,) or not (np.all(np.isfinite(xyz))
-                                                      and np.all(np.isfinite(rpy))):
-        raise ValueError(f"model {path!r}: model_options.base needs xyz_m and rpy_deg of 3 "
-                         "finite numbers each")
-    return RigidTransform(RollPitchYaw(np.radians(rpy)), xyz)
+    pose = base.pose
+    if pose.base_frame not in (None, "", "world"):
+        raise ValueError(f"model {path!r}: model_options.base.pose is in the world; got "
+                         f"base_frame {pose.base_frame!r}")
+    if not pose.IsDeterministic():
+        raise ValueError(f"model {path!r}: model_options.base.pose must be one pose, not a "
+                         "distribution")
+    value = pose.GetDeterministicValue()
+    if not np.all(np.isfinite(value.GetAsMatrix34())):
+        raise ValueError(f"model {path!r}: model_options.base.pose must be finite")
+    return value
 
 
 def _lock_joints(plant: MultibodyPlant, instances, locked: dict, path: str) -> None:
-    """Each locked joint replaced by a weld at its position."""
+    """Each locked joint replaced by a weld at its position: ``X_FM`` of the joint there
+    (its frame on the child in its frame on the parent), so the child sits where the joint
+    at that position puts it."""
     for name, value in locked.items():
         joints = [plant.GetJointByName(name, instance) for instance in instances
                   if plant.HasJointNamed(name, instance)]
@@ -401,16 +562,9 @@ def _lock_joints(plant: MultibodyPlant, instances, locked: dict, path: str) -> N
             raise ValueError(f"model {path!r}: no joint named {name!r} to lock "
                              "(model_options.locked_joints)")
         joint = joints[0]
-        kind = joint.type_name()
-        if kind not in ("revolute", "prismatic"):
-            raise ValueError(f"model {path!r}: joint {name!r} is {kind}; only revolute and "
-                             "prismatic joints can be locked")
         if not math.isfinite(value):
             raise ValueError(f"model {path!r}: locked joint {name!r} needs a finite position")
-        axis = np.asarray(joint.revolute_axis() if kind == "revolute"
-                          else joint.translation_axis(), dtype=float)
-        motion = (RigidTransform(AngleAxis(math.radians(value), axis).rotation())
-                  if kind == "revolute" else RigidTransform(value * axis))
+        motion = _joint_pose(joint, float(value), path)
         parent, child = joint.frame_on_parent(), joint.frame_on_child()
         for index in plant.GetJointActuatorIndices():
             if plant.get_joint_actuator(index).joint().index() == joint.index():
@@ -419,17 +573,109 @@ def _lock_joints(plant: MultibodyPlant, instances, locked: dict, path: str) -> N
         plant.AddJoint(WeldJoint(f"{name}_locked", parent, child, motion))
 
 
-def _add_actuators(plant: MultibodyPlant, instances, efforts: dict[str, float],
-                   path: str) -> None:
+def _joint_pose(joint, value: float, path: str) -> RigidTransform:
+    """``X_FM`` of ``joint`` at ``value`` (deg for an angle, m for a translation)."""
+    kind = joint.type_name()
+    if kind == "weld":
+        raise ValueError(f"model {path!r}: joint {joint.name()!r} is fixed already; it needs "
+                         "no lock (model_options.locked_joints)")
+    if kind == "revolute":
+        axis = np.asarray(joint.revolute_axis(), dtype=float)
+        return RigidTransform(RotationMatrix(AngleAxis(math.radians(value), axis)),
+                              np.zeros(3))
+    if kind == "prismatic":
+        return RigidTransform(value * np.asarray(joint.translation_axis(), dtype=float))
+    if kind == "screw":
+        axis = np.asarray(joint.screw_axis(), dtype=float)
+        angle = math.radians(value)
+        return RigidTransform(RotationMatrix(AngleAxis(angle, axis)),
+                              joint.screw_pitch() * angle / (2 * math.pi) * axis)
+    if value != 0.0:
+        raise ValueError(f"model {path!r}: joint {joint.name()!r} is {kind} "
+                         f"({joint.num_positions()} positions); it can be locked at 0 (its "
+                         "default pose) only")
+    try:
+        return joint.GetDefaultPose()
+    except RuntimeError:
+        raise ValueError(f"model {path!r}: joint {joint.name()!r} is {kind}, which Drake "
+                         "cannot give a pose to lock at") from None
+
+
+def _add_actuators(plant: MultibodyPlant, instances, facts: DescriptionFacts,
+                   options: ModelOptions, path: str) -> None:
     """An actuator for each joint of one degree of freedom of ``instances`` that has none,
-    its effort limit the description's (infinite where it gives none)."""
+    its effort limit the description's (infinite where it gives none); every actuator's
+    rotor inertia and gear ratio from the options, where they give them."""
     actuated = {plant.get_joint_actuator(index).joint().index()
                 for index in plant.GetJointActuatorIndices()}
-    for index in (i for instance in instances for i in plant.GetJointIndices(instance)):
-        joint = plant.get_joint(index)
-        if joint.num_velocities() == 1 and index not in actuated:
+    joints = [plant.get_joint(i) for instance in instances
+              for i in plant.GetJointIndices(instance)]
+    for joint in joints:
+        if joint.num_velocities() == 1 and joint.index() not in actuated:
             plant.AddJointActuator(f"{joint.name()}_actuator", joint,
-                                   efforts.get(joint.name(), math.inf))
+                                   facts.efforts.get(joint.name(), math.inf))
+    names = {joint.name() for joint in joints if joint.num_velocities() == 1}
+    for field_name in ("rotor_inertia_kg_m2", "gear_ratio"):
+        for name, value in getattr(options, field_name).items():
+            if name not in names:
+                raise ValueError(f"model {path!r}: model_options.{field_name} names "
+                                 f"{name!r}, not a moving joint of one degree of freedom")
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"model {path!r}: model_options.{field_name} of {name!r} "
+                                 f"must be finite and >= 0; got {value}")
+    for index in plant.GetJointActuatorIndices():
+        actuator = plant.get_joint_actuator(index)
+        name = actuator.joint().name()
+        if name in options.rotor_inertia_kg_m2:
+            actuator.set_default_rotor_inertia(options.rotor_inertia_kg_m2[name])
+        if name in options.gear_ratio:
+            actuator.set_default_gear_ratio(options.gear_ratio[name])
+
+
+def _notes(plant, instances, facts: DescriptionFacts, options: ModelOptions,
+           messages: list[str]) -> list[str]:
+    """One line for each thing the plant simulated is not of the description (see the
+    module docstring), and for the reflected inertia it adds."""
+    notes = []
+    joints = {plant.get_joint(i).name() for instance in instances
+              for i in plant.GetJointIndices(instance)}
+    moving = {plant.get_joint(i).name() for instance in instances
+              for i in plant.GetJointIndices(instance) if plant.get_joint(i).num_velocities()}
+    for name, (leader, multiplier, offset) in facts.mimics.items():
+        if name in options.locked_joints:
+            state = "it is locked"
+        elif name in moving:
+            state = "it moves on its own, driven as any joint"
+        else:
+            continue  # a fixed joint: its coupling means nothing
+        notes.append(f"joint {name!r} mimics {leader!r} (multiplier {multiplier:g}, offset "
+                     f"{offset:g}) in the description; the continuous plant drops the "
+                     f"coupling (Drake applies it only in a discrete plant): {state}")
+    for name, reduction in sorted(facts.reductions.items()):
+        if name in joints:
+            notes.append(f"joint {name!r}: its transmission's mechanical reduction "
+                         f"{reduction:g} is ignored by Drake: no reflected rotor inertia "
+                         "(give model_options.rotor_inertia_kg_m2 and gear_ratio)")
+    for name, friction in sorted(facts.friction.items()):
+        if name in joints:
+            notes.append(f"joint {name!r}: its <dynamics friction> {friction:g} is ignored by "
+                         "Drake's MultibodyPlant (the scenario's friction block models "
+                         "friction)")
+    for index in plant.GetJointActuatorIndices():
+        actuator = plant.get_joint_actuator(index)
+        rotor, ratio = actuator.default_rotor_inertia(), actuator.default_gear_ratio()
+        if rotor > 0:
+            notes.append(f"joint {actuator.joint().name()!r}: reflected rotor inertia "
+                         f"{rotor * ratio ** 2:.4g} kg m^2 (rotor {rotor:g} kg m^2, gear ratio "
+                         f"{ratio:g}) added to the joint")
+    seen = set()
+    for message in messages:
+        text = _warning_text(message)
+        if any(sign in text for sign in _SAID_PER_JOINT) or text in seen:
+            continue
+        seen.add(text)
+        notes.append(f"Drake: {text[:300]}")
+    return notes
 
 
 def _check_chain(plant: MultibodyPlant, path: str) -> None:
@@ -440,7 +686,8 @@ def _check_chain(plant: MultibodyPlant, path: str) -> None:
             raise ValueError(f"model {path!r}: joint {joint.name()!r} is {joint.type_name()} "
                              f"({joint.num_velocities()} degrees of freedom); only joints of one "
                              "degree of freedom are driven (a floating base: weld it with "
-                             "model_options.base.frame)")
+                             "model_options.base.frame; a ball or planar joint: lock it at 0 "
+                             "with model_options.locked_joints)")
     if n == 0 or plant.num_positions() != n or plant.num_actuators() != n:
         raise ValueError(
             f"model {path!r} must have one actuated joint per degree of freedom with nq == nv; "
@@ -454,6 +701,25 @@ def _check_chain(plant: MultibodyPlant, path: str) -> None:
         if not inertia.IsPhysicallyValid():
             raise ValueError(f"model {path!r}: body {body.name()!r} has a non-physical "
                              f"inertia (mass {inertia.get_mass():g} kg)")
+    _check_mass(plant, context, path)
+
+
+def _check_mass(plant: MultibodyPlant, context, path: str) -> None:
+    """One line naming the body whose joint moves no inertia (a link without
+    ``<inertial>`` at the end of the chain): ``M(q)`` would be singular there."""
+    mass = plant.CalcMassMatrix(context)
+    scale = max(float(np.max(np.abs(np.diag(mass)))), 1e-300)
+    for index in plant.GetJointIndices():
+        joint = plant.get_joint(index)
+        if joint.num_velocities() != 1:
+            continue
+        k = joint.velocity_start()
+        if mass[k, k] <= 1e-12 * scale:
+            body = joint.child_body()
+            raise ValueError(f"model {path!r}: joint {joint.name()!r} moves no inertia: body "
+                             f"{body.name()!r} and what it carries have no mass or inertia "
+                             "about the joint (give the link an <inertial>, or lock the "
+                             "joint with model_options.locked_joints)")
 
 
 @dataclass(frozen=True)
@@ -465,42 +731,46 @@ class ModelFacts:
     moving_bodies: tuple[str, ...]
     # Per degree of freedom (the plant's velocity order): the joint's name, its position and
     # velocity limits [rad, rad/s or m, m/s; infinite: none], the actuator's effort limit
-    # [N m or N; infinite: none].
+    # [N m or N; infinite: none], the joint's viscous damping [N m s/rad or N s/m].
     joint_names: tuple[str, ...]
     position_lower: tuple[float, ...]
     position_upper: tuple[float, ...]
     velocity_limit: tuple[float, ...]
     effort_limit: tuple[float, ...]
+    damping: tuple[float, ...] = ()
+    # What the plant simulated is not of the description, one line each (``add_arm``).
+    notes: tuple[str, ...] = ()
 
 
 @functools.lru_cache(maxsize=64)
 def _model_facts(path: str, modified_ns: int, size: int, options: str) -> ModelFacts:
-    plant = load_arm(path, options=_options_from(options))
+    plant = MultibodyPlant(time_step=0.0)
+    loaded = add_arm(plant, path, yaml_load_typed(schema=ModelOptions, data=options),
+                     geometry=False)
+    plant.Finalize()
+    _check_chain(plant, path)
     fixed = {body.index() for body in plant.GetBodiesWeldedTo(plant.world_body())}
     bodies = (plant.get_body(BodyIndex(i)) for i in range(plant.num_bodies()))
     moving = tuple(body.name() for body in bodies if body.index() not in fixed)
-    names = [""] * plant.num_velocities()
+    n = plant.num_velocities()
+    names, damping = [""] * n, [0.0] * n
     for index in plant.GetJointIndices():
         joint = plant.get_joint(index)
         if joint.num_velocities() == 1:
             names[joint.velocity_start()] = joint.name()
-    effort = [math.inf] * plant.num_velocities()
+            damping[joint.velocity_start()] = float(joint.default_damping_vector()[0])
+    effort = [math.inf] * n
     for index in plant.GetJointActuatorIndices():
         actuator = plant.get_joint_actuator(index)
         effort[actuator.joint().velocity_start()] = actuator.effort_limit()
     return ModelFacts(
-        num_joints=plant.num_velocities(), moving_bodies=moving, joint_names=tuple(names),
+        num_joints=n, moving_bodies=moving, joint_names=tuple(names),
         position_lower=tuple(map(float, plant.GetPositionLowerLimits())),
         position_upper=tuple(map(float, plant.GetPositionUpperLimits())),
         velocity_limit=tuple(map(float, np.minimum(np.abs(plant.GetVelocityLowerLimits()),
                                                    np.abs(plant.GetVelocityUpperLimits())))),
-        effort_limit=tuple(map(float, effort)))
-
-
-def _options_from(key: str) -> ModelOptions:
-    data = json.loads(key)
-    data["base"] = BaseWeld(**data["base"])
-    return ModelOptions(**data)
+        effort_limit=tuple(map(float, effort)), damping=tuple(damping),
+        notes=tuple(loaded.notes))
 
 
 def model_facts(model: str, options: ModelOptions | None = None,

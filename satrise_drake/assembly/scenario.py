@@ -347,6 +347,12 @@ def _moved(raw: dict) -> None:
                              f"'controllers: {{{name}: ...}}'")
         if key in _MOVED:
             raise ValueError(f"scenario field {key!r} is now {_MOVED[key]}")
+    base = (raw.get("model_options") or {}).get("base") if isinstance(
+        raw.get("model_options"), dict) else None
+    if isinstance(base, dict) and ({"xyz_m", "rpy_deg"} & set(base)):
+        raise ValueError("scenario fields 'model_options.base.xyz_m' and 'rpy_deg' are now "
+                         "'model_options.base.pose', Drake's schema Transform: {translation: "
+                         "[x, y, z], rotation: !Rpy {deg: [roll, pitch, yaw]}}")
     sensors = raw.get("sensors")
     if isinstance(sensors, dict):
         flat = sorted(k for k in sensors if k not in sensor_names())

@@ -125,8 +125,8 @@ def export_run_html(run: Run, model: str, path: str, torque_limits_nm, *,
                                    options=options)
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-    _, arms = add_arm(plant, model, options)
-    _, ghosts = add_arm(plant, model, options, scope=GHOST_PREFIX)
+    arms = add_arm(plant, model, options).instances
+    ghosts = add_arm(plant, model, options, scope=GHOST_PREFIX).instances
     plant.Finalize()
     arm, ghost = _moving(plant, arms), _moving(plant, ghosts)
     for instance in ghosts:
