@@ -12,7 +12,19 @@ SUMMARY_KEYS = {
     "controller", "scenario", "duration_s", "steady_state_from_s", "rms_error_deg",
     "rms_torque_nm", "max_abs_torque_nm", "final_abs_error_deg", "sign_switch_events",
     "wall_time_s", "real_time_factor", "all_finite", "max_abs_control", "limits_crossed",
+    "joint_names", "model_notes", "integration", "saturated_fraction",
 }
+# The paper's gains (section VI) as a scenario file's block, with one gain replaced by
+# ``paper_gains(name=[...])``.
+PAPER_GAINS = {"alpha1": [6.2, 6.0], "alpha2": [8.0, 11.0], "alpha3": [45.0, 45.0],
+               "gamma1": [52.0, 13.0], "gamma2": [22.0, 19.0], "beta": [3.8, 3.8]}
+
+
+def paper_gains(**changes) -> str:
+    """``controllers: {saturated-rise: {gains: ...}}`` of the paper's gains (YAML text)."""
+    gains = {**PAPER_GAINS, **changes}
+    return ("controllers:\n  saturated-rise:\n    gains: {"
+            + ", ".join(f"{name}: {values}" for name, values in gains.items()) + "}\n")
 
 
 def fixed(system, x, xd, desired_acceleration=None):

@@ -4,15 +4,15 @@ import json
 import os
 
 import pytest
-from helpers import run_cli
+from helpers import paper_gains, run_cli
 
 BAD_SCENARIOS = {
     "unknown field": ("gainz: 1\n", "unknown scenario field 'gainz'"),
     "mistyped field": ("torque_limits_nm: [60, fifteen]\n", "'torque_limits_nm' must be a list of numbers"),
-    "gain size": ("controllers:\n  saturated-rise:\n    gains:\n      alpha1: [1, 2, 3]\n",
-                  "gain 'alpha1' must have 2 entries"),
-    "gain sign": ("controllers:\n  saturated-rise:\n    gains:\n      gamma2: [22, -19]\n",
-                  "gain 'gamma2' must be positive"),
+    "gain size": (paper_gains(alpha1=[1, 2, 3]), "gain 'alpha1' must have 2 entries"),
+    "gains missing": ("controllers:\n  saturated-rise:\n    gains:\n      alpha1: [1, 2]\n",
+                      "gains 'alpha2', 'alpha3', 'gamma1', 'gamma2', 'beta' are not given"),
+    "gain sign": (paper_gains(gamma2=[22, -19]), "gain 'gamma2' must be positive"),
     "non-finite initial condition": ("initial_velocity_deg_s: [.inf, 0]\n", "'initial_velocity_deg_s'"),
     "missing URDF": ("model: nowhere.urdf\n", "model file not found: 'nowhere.urdf'"),
     "negative duration": ("duration_s: -3\n", "'duration_s' must be positive"),
@@ -72,7 +72,7 @@ def test_bad_options(tmp_path, capsys, args, message):
 def test_a_diverging_run_says_when_and_what(tmp_path, capsys):
     path = tmp_path / "literal.yaml"
     path.write_text("initial_position_deg: [360.0, -180.0]\n"
-                    "controllers:\n  saturated-rise:\n    projection:\n      coordinates: raw\n")
+                    + paper_gains() + "    projection:\n      coordinates: raw\n")
     out = tmp_path / "out"
     assert run_cli(["simulate", "--scenario", str(path), "--duration", "0.05", "--steady-from", "0.02", "--out", str(out),
                     "--quiet"]) == 1

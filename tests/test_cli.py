@@ -3,7 +3,7 @@ import os
 
 import numpy as np
 import pytest
-from helpers import SUMMARY_KEYS, run_cli
+from helpers import SUMMARY_KEYS, paper_gains, run_cli
 
 from satrise_drake.cli import main
 from satrise_drake.outputs.files import MARKER
@@ -60,7 +60,7 @@ def test_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys, args, messag
 
 def test_bad_scenario_file_names_the_field(tmp_path, capsys):
     path = tmp_path / "bad.yaml"
-    path.write_text("controllers:\n  saturated-rise:\n    gains:\n      gamma1: [52.0, 0.0]\n")
+    path.write_text(paper_gains(gamma1=[52.0, 0.0]))
     assert main(["simulate", "--scenario", str(path), "--out", str(tmp_path / "o"), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "gain 'gamma1' must be positive" in err

@@ -65,6 +65,7 @@ OTHER_CHANGES = {
     "waypoints_file": lambda s: setattr(s, "waypoints_file", os.path.join(
         os.path.dirname(__file__), "data", "waypoints.csv")),
     "gravity_feedforward": lambda s: setattr(s, "gravity_feedforward", True),
+    "damping_feedforward": lambda s: setattr(s, "damping_feedforward", True),
 }
 
 

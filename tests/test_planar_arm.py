@@ -171,8 +171,16 @@ def test_cli_writes_an_arm_that_simulates(tmp_path, capsys):
     scenario.write_text("name: my-arm\nmodel: arm.urdf\nsteady_state_from_s: 0.1\n"
                         "torque_limits_nm: [60, 15]\n")
     assert load_scenario(str(scenario)).model == str(urdf)
+    # Gains are the arm's: simulate refuses the scenario without, pointing to design.
     run = tmp_path / "run"
+    assert run_cli(["simulate", "--scenario", str(scenario), "--duration", "0.2",
+                    "--out", str(run), "--quiet"]) == 2
+    assert "`satrise-drake design --scenario my-arm" in capsys.readouterr().err
+    assert not run.exists()
+    assert run_cli(["design", "--scenario", str(scenario), "--margin-points", "0",
+                    "--out", str(tmp_path / "design"), "--quiet"]) == 0
     code = run_cli(["simulate", "--scenario", str(scenario), "--duration", "0.2",
+                    "--gains", str(tmp_path / "design" / "gains.yaml"),
                     "--out", str(run), "--quiet"])
     assert code == 0, capsys.readouterr().err
     summary = json.loads((run / "summary.json").read_text())

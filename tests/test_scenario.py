@@ -1,8 +1,10 @@
 import math
 
 import pytest
+from helpers import paper_gains
 
 from satrise_drake.assembly import load_scenario, shipped_scenarios
+from satrise_drake.assembly.experiment import build_experiment
 
 
 def test_default_scenario_is_the_paper_experiment():
@@ -27,13 +29,17 @@ def test_user_file_overrides_defaults(tmp_path):
     scenario = load_scenario(write(
         tmp_path, "duration_s: 2.5\ncontrollers:\n  saturated-rise:\n    sign_mode: plain\n"))
     assert scenario.duration_s == 2.5 and scenario.controllers["saturated-rise"].sign_mode == "plain"
-    # What the file leaves out: the paper's arm and gains, starting at rest on the trajectory's
-    # start (q_d(0) = 0 under the ramp), without friction; no other controller's block.
+    # What the file leaves out: the paper's arm, starting at rest on the trajectory's start
+    # (q_d(0) = 0 under the ramp), without friction; no other controller's block; no gains
+    # (they are the arm's: `design` proposes them, and simulate refuses to run without).
     assert scenario.initial_position_deg == [0.0, 0.0]
     assert scenario.initial_velocity_deg_s == [0.0, 0.0]
     assert scenario.friction.coulomb_nm == [0.0, 0.0] and scenario.friction.is_none
     assert list(scenario.controllers) == ["saturated-rise"] and scenario.sensors == {}
-    assert scenario.controllers["saturated-rise"].gains.gamma1 == [52.0, 13.0]
+    assert not scenario.controllers["saturated-rise"].gains.given
+    with pytest.raises(ValueError, match=r"has no gains, the arm 'two_link_arm.urdf' has 2 "
+                                         r"joints: `satrise-drake design --scenario"):
+        build_experiment(scenario)
 
 
 THREE_LINKS = """model: three_link_arm.urdf
@@ -101,10 +107,11 @@ def test_the_earlier_format_and_unknown_blocks_are_named(tmp_path, text, match):
     ("durration_s: 3\n", "durration_s"),
     ("duration_s: fast\n", "duration_s"),
     ("duration_s: -1\n", "'duration_s' must be positive"),
-    ("controllers:\n  saturated-rise:\n    gains:\n      gamma1: [52.0]\n",
-     "scenario 'controllers.saturated-rise': gain 'gamma1' must have 2 entries"),
-    ("controllers:\n  saturated-rise:\n    gains:\n      beta: [3.8, -3.8]\n",
-     "gain 'beta' must be positive"),
+    (paper_gains(gamma1=[52.0]),
+     "scenario 'controllers.saturated-rise': gain 'gamma1' has 1 entries, the other gains 2"),
+    (paper_gains(beta=[3.8, -3.8]), "gain 'beta' must be positive"),
+    ("controllers:\n  saturated-rise:\n    gains:\n      beta: [3.8, 3.8]\n",
+     "gains 'alpha1', 'alpha2', 'alpha3', 'gamma1', 'gamma2' are not given: give all six"),
     ("initial_position_deg: [.nan, 0.0]\n", "initial_position_deg"),
     ("simulation:\n  simulator:\n    max_step_size: 0\n", "simulation.simulator.max_step_size"),
     ("controllers:\n  saturated-rise:\n    sign_mode: sometimes\n", "sign_mode"),

@@ -3,6 +3,7 @@ finite differences, at rest at its ends, the files it reads and what it refuses.
 
 import numpy as np
 import pytest
+from helpers import paper_gains
 
 from satrise_drake.assembly.scenario import apply_overrides, load_scenario
 from satrise_drake.assembly.waypoints import read_waypoints
@@ -92,7 +93,7 @@ def test_a_scenario_runs_a_waypoint_file_from_the_arms_pose(tmp_path):
     scenario_file.write_text("name: waypoints\nwaypoints_file: path.csv\n"
                              "initial_position_deg: [30.0, -20.0]\n"
                              "trajectory_from_initial_position: true\n"
-                             "duration_s: 4.0\nsteady_state_from_s: 3.5\n")
+                             "duration_s: 4.0\nsteady_state_from_s: 3.5\n" + paper_gains())
     scenario = load_scenario(str(scenario_file))
     assert scenario.trajectory.home_deg == [30.0, -20.0]
     assert scenario.trajectory.waypoint_times_s == TIMES

@@ -722,6 +722,17 @@ def _check_mass(plant: MultibodyPlant, context, path: str) -> None:
                              "joint with model_options.locked_joints)")
 
 
+def joint_damping(plant: MultibodyPlant) -> np.ndarray:
+    """Per degree of freedom of a finalized ``plant`` (its velocity order), the viscous damping
+    of its joint [N m s/rad or N s/m] (the description's ``<dynamics damping>``)."""
+    damping = np.zeros(plant.num_velocities())
+    for index in plant.GetJointIndices():
+        joint = plant.get_joint(index)
+        if joint.num_velocities() == 1:
+            damping[joint.velocity_start()] = float(joint.default_damping_vector()[0])
+    return damping
+
+
 @dataclass(frozen=True)
 class ModelFacts:
     """What a scenario is checked against, read from its model once."""
@@ -753,12 +764,11 @@ def _model_facts(path: str, modified_ns: int, size: int, options: str) -> ModelF
     bodies = (plant.get_body(BodyIndex(i)) for i in range(plant.num_bodies()))
     moving = tuple(body.name() for body in bodies if body.index() not in fixed)
     n = plant.num_velocities()
-    names, damping = [""] * n, [0.0] * n
+    names = [""] * n
     for index in plant.GetJointIndices():
         joint = plant.get_joint(index)
         if joint.num_velocities() == 1:
             names[joint.velocity_start()] = joint.name()
-            damping[joint.velocity_start()] = float(joint.default_damping_vector()[0])
     effort = [math.inf] * n
     for index in plant.GetJointActuatorIndices():
         actuator = plant.get_joint_actuator(index)
@@ -769,7 +779,8 @@ def _model_facts(path: str, modified_ns: int, size: int, options: str) -> ModelF
         position_upper=tuple(map(float, plant.GetPositionUpperLimits())),
         velocity_limit=tuple(map(float, np.minimum(np.abs(plant.GetVelocityLowerLimits()),
                                                    np.abs(plant.GetVelocityUpperLimits())))),
-        effort_limit=tuple(map(float, effort)), damping=tuple(damping),
+        effort_limit=tuple(map(float, effort)),
+        damping=tuple(map(float, joint_damping(plant))),
         notes=tuple(loaded.notes))
 
 

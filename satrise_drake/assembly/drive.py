@@ -72,7 +72,9 @@ def build_drive_controller(scenario: Scenario, controller: str) -> DriveControll
     _, _, torque = add_torque_path(
         builder, law.GetOutputPort("control"), estimated.get_output_port(), controller_plant,
         control_is_acceleration=spec.control_is_acceleration,
-        inertia_scale=s.controller_inertia_scale, gravity_feedforward=s.gravity_feedforward)
+        inertia_scale=s.controller_inertia_scale, gravity_feedforward=s.gravity_feedforward,
+        desired_state=trajectory.get_desired_state_output_port(),
+        damping_feedforward=s.damping_feedforward)
     builder.ExportInput(estimated.get_input_port(), "estimated_state")
     builder.ExportOutput(torque, "torque")
     builder.ExportOutput(law.GetOutputPort("control"), "control")

@@ -135,6 +135,7 @@ def build_experiment(scenario: Scenario, controller: str = DEFAULT_CONTROLLER, *
         log_period_s=scenario.simulation.log_period_s if log else None,
         break_at=break_at,
         gravity_feedforward=scenario.gravity_feedforward,
+        damping_feedforward=scenario.damping_feedforward,
     )
     return Experiment(scenario, controller, builder.Build(), loop)
 

@@ -28,6 +28,7 @@ from satrise_drake.assembly.linearization import linear_scenario, linearize
 from satrise_drake.assembly.registry import DEFAULT_CONTROLLER
 from satrise_drake.assembly.scenario import Scenario
 from satrise_drake.assembly.torque_budget import configuration_range
+from satrise_drake.assembly.viscous import viscous_poles
 from satrise_drake.systems.inertia_shaping import inertia_free_positions
 
 HARDWARE_SPEED_RAD_S = 500.0  # 0.5 / T at the hardware's 1 kHz
@@ -75,10 +76,11 @@ def joint_poles(scenario: Scenario, controller: str = DEFAULT_CONTROLLER) -> lis
     the loop the gains set.
 
     There the arm is decoupled (``tau = M(q) u`` with ``u = 0`` and ``q' = 0``): each
-    joint's error obeys ``e1'' = -u_i``, and for the saturated RISE law these are the roots
-    of ``linearized_error_poles`` (eqs. (6), (8), (11), (12) linearised), here taken from
-    the Drake diagram itself. Each pole is assigned to the joint whose plant states carry
-    most of its eigenvector.
+    joint's error obeys ``e1'' = -u_i`` (``- a_i e1'`` with the description's joint damping,
+    ``assembly.viscous``), and for the saturated RISE law these are the roots of
+    ``linearized_error_poles`` (eqs. (6), (8), (11), (12) linearised), here taken from the
+    Drake diagram itself. Each pole is assigned to a joint by its eigenvector: the pairs of
+    largest weight first, each joint taking as many poles as it has states.
     """
     rest = linear_scenario(with_controller_block(scenario, controller), nominal=True)
     key = structure_key(rest, controller)
@@ -104,23 +106,37 @@ def _joint_poles(rest: Scenario, controller: str) -> list[np.ndarray]:
     m = model.D.shape[0]
     closed = model.A + model.B @ np.linalg.solve(np.eye(m) - model.D, model.C)
     values, vectors = np.linalg.eig(closed)
-    plant = experiment.loop.plant.get_name()
-    rows = {k: int(name[len(plant) + 1: -1]) for k, name in enumerate(model.states)
-            if name.startswith(f"{plant}[")}
+    # Each state's joint: the plant's q_i and q'_i, and the law's per-joint states (its
+    # state vector holds n entries per quantity), by their index modulo n.
+    joint_of = np.array([int(name[name.rindex("[") + 1: -1]) % n for name in model.states])
+    weight = np.zeros((len(values), n))
+    for k, joint in enumerate(joint_of):
+        weight[:, joint] += np.abs(vectors[k, :])
+    capacity = np.bincount(joint_of, minlength=n)
     per_joint = [[] for _ in range(n)]
-    for value, vector in zip(values, vectors.T):
-        weight = np.zeros(n)
-        for k, index in rows.items():
-            weight[index % n] += abs(vector[k])
-        per_joint[int(np.argmax(weight))].append(value)
+    taken = np.zeros(len(values), dtype=bool)
+    for flat in np.argsort(-weight, axis=None):
+        pole, joint = divmod(int(flat), n)
+        if not taken[pole] and len(per_joint[joint]) < capacity[joint]:
+            per_joint[joint].append(values[pole])
+            taken[pole] = True
     return [np.array(poles) for poles in per_joint]
 
 
 def loop_speed_bound(scenario: Scenario, speed: str = "rise") -> np.ndarray:
     """Per joint, the fastest closed loop a baseline may have [rad/s]: the saturated RISE
-    loop's (``"rise"``, ``joint_poles``) or half the 1 kHz rate (``"hardware"``)."""
+    loop's (``"rise"``, ``joint_poles``: its largest magnitude, less a real pole that the
+    joint's own viscous terms set, near ``-a_i``, which no gain moves) or half the 1 kHz
+    rate (``"hardware"``)."""
     if speed == "rise":
-        return np.array([np.abs(p).max() for p in joint_poles(scenario)])
+        poles = joint_poles(scenario)
+        viscous = viscous_poles(scenario)
+        speeds = []
+        for p, a in zip(poles, viscous):
+            own = (np.abs(p.imag) < 1e-9 * np.abs(p)) & (np.abs(p + a) < 0.25 * a)
+            kept = p[~own] if a > 0 and np.any(~own) else p
+            speeds.append(float(np.abs(kept).max()))
+        return np.array(speeds)
     if speed == "hardware":
         return np.full(scenario.num_joints, HARDWARE_SPEED_RAD_S)
     raise ValueError(f"speed must be one of {', '.join(SPEEDS)}; got {speed!r}")

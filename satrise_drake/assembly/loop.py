@@ -20,6 +20,7 @@ from pydrake.systems.primitives import (
     ZeroOrderHold,
 )
 
+from satrise_drake.assembly.arm import joint_damping
 from satrise_drake.systems.friction import JointFriction
 from satrise_drake.systems.inertia_shaping import InertiaShaping
 from satrise_drake.systems.per_joint import positive_limits
@@ -80,6 +81,7 @@ def add_tracking_loop(
     log_period_s: float | None = 1e-3,
     break_at: str | None = None,
     gravity_feedforward: bool = False,
+    damping_feedforward: bool = False,
 ) -> TrackingLoop:
     """Adds the tracking loop around ``plant`` (already in ``builder``) and connects it.
 
@@ -124,6 +126,8 @@ def add_tracking_loop(
             Saturation: ``tau = M_hat(q) u + g_hat(q)`` (in ``InertiaShaping``), or ``u +
             g_hat(q)`` for a torque controller (Drake's ``InverseDynamics`` in
             ``kGravityCompensation`` mode).
+        damping_feedforward: add ``D_hat q_d'``, the joint damping of ``controller_plant``
+            (or ``plant``) on the desired velocity, to the controller's torque likewise.
         break_at: None for the closed loop; ``"torque"``, ``"control"`` or ``"state"``
             (``BREAK_POINTS``) for the loop broken there, with the diagram input ``loop_input`` and output
             ``loop_output`` on either side of the break (for linearisation: the loop closed
@@ -170,7 +174,9 @@ def add_tracking_loop(
     shaping, feedforward, torque = add_torque_path(
         builder, torque, measured, controller_plant or plant,
         control_is_acceleration=control_is_acceleration, inertia_scale=inertia_scale,
-        gravity_feedforward=gravity_feedforward)
+        gravity_feedforward=gravity_feedforward,
+        desired_state=trajectory.GetOutputPort("desired_state"),
+        damping_feedforward=damping_feedforward)
     hold = None
     if control_period_s > 0:
         hold = builder.AddSystem(ZeroOrderHold(control_period_s, n))
@@ -248,13 +254,16 @@ def add_applied_forces(builder: DiagramBuilder, plant, friction=None, disturbanc
 
 def add_torque_path(builder: DiagramBuilder, control, estimated_state, controller_plant, *,
                     control_is_acceleration: bool, inertia_scale: float = 1.0,
-                    gravity_feedforward: bool = False):
+                    gravity_feedforward: bool = False, desired_state=None,
+                    damping_feedforward: bool = False):
     """Adds what turns a controller's ``control`` output port into joint torques: ``tau =
     M_hat(q) u (+ g_hat(q))`` (``InertiaShaping``) for an acceleration-level law, ``u (+
     g_hat(q))`` for a torque controller (Drake's ``InverseDynamics`` in gravity-compensation
     mode and an ``Adder``), ``M_hat`` and ``g_hat`` those of ``controller_plant`` scaled by
-    ``inertia_scale``, at the ``estimated_state`` port's ``q``. The same path serves the
-    simulated loop and a controller that drives a robot (``assembly.drive``).
+    ``inertia_scale``, at the ``estimated_state`` port's ``q``; with ``damping_feedforward``
+    also ``+ D_hat q_d'``, the joint damping of ``controller_plant`` on the ``desired_state``
+    port's velocity (Drake's ``MatrixGain``). The same path serves the simulated loop and a
+    controller that drives a robot (``assembly.drive``).
 
     Returns:
         ``(shaping, feedforward, torque)``: the ``InertiaShaping`` (or None), the
@@ -282,6 +291,17 @@ def add_torque_path(builder: DiagramBuilder, control, estimated_state, controlle
         total = builder.AddSystem(Adder(2, n))
         builder.Connect(torque, total.get_input_port(0))
         builder.Connect(gravity, total.get_input_port(1))
+        torque = total.get_output_port()
+    damping = joint_damping(controller_plant)
+    if damping_feedforward and np.any(damping):
+        if desired_state is None:
+            raise ValueError("the damping feedforward needs the desired state")
+        gain = builder.AddSystem(MatrixGain(np.hstack([np.zeros((n, n)), np.diag(damping)])))
+        gain.set_name("damping_feedforward")
+        builder.Connect(desired_state, gain.get_input_port())
+        total = builder.AddSystem(Adder(2, n))
+        builder.Connect(torque, total.get_input_port(0))
+        builder.Connect(gain.get_output_port(), total.get_input_port(1))
         torque = total.get_output_port()
     return shaping, feedforward, torque
 

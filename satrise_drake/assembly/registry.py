@@ -83,6 +83,9 @@ class ControllerSpec:
     # ``gain_space(scenario, speed)``: the fair coordinates ``tune`` searches; None if its
     # gains are not tuned.
     gain_space: Callable[[Scenario, str], Any] | None = None
+    # ``control_bound(block)``: the bound its control output keeps a priori, per joint
+    # (``|control_i| <= bound_i``), or None where it has none.
+    control_bound: Callable[[Any], Any] | None = None
 
 
 @dataclass(frozen=True)

@@ -68,6 +68,10 @@ class SimulationConfig:
     switch_resolution_s: float = 1e-4
     # Sample period of the recorded signals [s].
     log_period_s: float = 1e-3
+    # An arm whose viscous terms are too fast for an explicit scheme at its least step (a
+    # light wrist's joint damping): "auto" integrates it with an implicit scheme
+    # (``runs.integration``), "as-given" refuses it before the run.
+    stiffness: str = "auto"
 
     def _simulator_fields(self) -> dict:
         return {f.name: getattr(self.simulator, f.name) for f in SimulatorConfig.__fields__}
@@ -76,19 +80,24 @@ class SimulationConfig:
         # pydrake's SimulatorConfig compares by identity: compare its fields.
         return (isinstance(other, SimulationConfig)
                 and self._simulator_fields() == other._simulator_fields()
-                and (self.switch_resolution_s, self.log_period_s)
-                == (other.switch_resolution_s, other.log_period_s))
+                and (self.switch_resolution_s, self.log_period_s, self.stiffness)
+                == (other.switch_resolution_s, other.log_period_s, other.stiffness))
 
     def __reduce__(self):
         # pydrake's SimulatorConfig does not pickle (a scenario crosses to Dask workers by
         # pickle): carry its fields instead.
         return (_simulation_config, (self._simulator_fields(), self.switch_resolution_s,
-                                     self.log_period_s))
+                                     self.log_period_s, self.stiffness))
 
 
-def _simulation_config(simulator: dict, switch_resolution_s: float,
-                       log_period_s: float) -> SimulationConfig:
-    return SimulationConfig(SimulatorConfig(**simulator), switch_resolution_s, log_period_s)
+# What ``SimulationConfig.stiffness`` takes.
+STIFFNESS_CHOICES = ("auto", "as-given")
+
+
+def _simulation_config(simulator: dict, switch_resolution_s: float, log_period_s: float,
+                       stiffness: str = "auto") -> SimulationConfig:
+    return SimulationConfig(SimulatorConfig(**simulator), switch_resolution_s, log_period_s,
+                            stiffness)
 
 
 @dataclass
@@ -164,6 +173,12 @@ class Scenario:
     # acceleration-level law and tau = u + g_hat(q) for a torque controller (every
     # controller alike); the simulated arm keeps the gravity its description implies.
     gravity_feedforward: bool = False
+    # Damping feedforward from the controller's model on the desired velocity, D_hat q_d'
+    # (the description's joint damping), added to every controller's torque alike: the law
+    # then need not push the desired motion through the damping (its acceleration bound
+    # gamma1 need not cover M^-1 D q_d', which on a light, damped wrist is thousands of
+    # rad/s^2), and the torque bound gains D_hat max |q_d'|.
+    damping_feedforward: bool = False
     # Joint friction of the simulated arm (the controller does not know it); left out: none.
     friction: FrictionParams = field(default_factory=FrictionParams.none)
     # The controllers' blocks by registered name (each its spec's dataclass); a controller
@@ -525,6 +540,9 @@ def _check_simulation(sim: SimulationConfig, duration_s: float,
         _scalar(f"simulation.simulator.{name}", getattr(drake, name), positive=True)
     for name in ("switch_resolution_s", "log_period_s"):
         _scalar(f"simulation.{name}", getattr(sim, name), positive=True)
+    if sim.stiffness not in STIFFNESS_CHOICES:
+        raise ValueError(f"scenario 'simulation.stiffness' must be one of "
+                         f"{', '.join(STIFFNESS_CHOICES)}; got {describe(sim.stiffness)}")
     schemes = GetIntegrationSchemes()
     if drake.integration_scheme not in schemes:
         raise ValueError(f"scenario 'simulation.simulator.integration_scheme' must be one of "

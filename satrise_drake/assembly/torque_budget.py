@@ -2,8 +2,9 @@
 keeps it within their limits.
 
 With the saturated RISE law's bound ``|u_j| <= gamma1_j`` (eq. (11)) the torque the loop
-commands is bounded by ``|tau_i| <= sum_j max_q |M_hat_ij(q)| gamma1_j + max_q |g_hat_i(q)|``
-(footnote 9, with the gravity feedforward), the maxima over the configurations the arm
+commands is bounded by ``|tau_i| <= sum_j max_q |M_hat_ij(q)| gamma1_j + max_q |g_hat_i(q)| +
+D_hat_i max_t |q_d,i'(t)|`` (footnote 9, with the gravity and damping feedforwards where the
+scenario has them), the maxima over the configurations the arm
 passes through: here the box the desired trajectory and the initial position span (within
 the joints' limits), sampled densely (the path itself every millisecond, the box's corners
 and seeded draws inside it). ``propose_gamma1`` gives the largest ``gamma1`` of a fixed
@@ -17,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from satrise_drake.assembly.arm import joint_damping
 from satrise_drake.assembly.scenario import Scenario
 from satrise_drake.systems.trajectory import DesiredTrajectory
 
@@ -63,10 +65,19 @@ class TorqueBudget:
     # The largest |(M_hat^-1 g)_i| [rad/s^2]: the acceleration gravity asks of a law
     # without feedforward (informative with it).
     gravity_acceleration_max: np.ndarray
+    # D_hat_i max_t |q_d,i'| [N m]: the damping feedforward's largest torque; zeros without.
+    damping_abs_max: np.ndarray | None = None
+
+    @property
+    def feedforward_abs_max(self) -> np.ndarray:
+        """The feedforwards' largest torque per joint, gravity and damping [N m]."""
+        damping = 0.0 if self.damping_abs_max is None else self.damping_abs_max
+        return self.gravity_abs_max + damping
 
     def bound(self, gamma1) -> np.ndarray:
-        """``sum_j max|M_hat_ij| gamma1_j + max|g_hat_i|`` per joint [N m]."""
-        return self.mass_abs_max @ np.asarray(gamma1, dtype=float) + self.gravity_abs_max
+        """``sum_j max|M_hat_ij| gamma1_j + max|g_hat_i| + max|D_hat_i q_d,i'|`` per joint
+        [N m]."""
+        return self.mass_abs_max @ np.asarray(gamma1, dtype=float) + self.feedforward_abs_max
 
 
 def torque_budget(scenario: Scenario, points: np.ndarray | None = None) -> TorqueBudget:
@@ -89,12 +100,18 @@ def torque_budget(scenario: Scenario, points: np.ndarray | None = None) -> Torqu
         np.maximum(mass, np.abs(m), out=mass)
         np.maximum(gravity, np.abs(g), out=gravity)
         np.maximum(acceleration, np.abs(np.linalg.solve(m, g)), out=acceleration)
+    damping = np.zeros(n)
+    if scenario.damping_feedforward:
+        times = np.append(np.arange(0.0, scenario.duration_s, 1e-3), scenario.duration_s)
+        speed = np.abs(DesiredTrajectory(scenario.trajectory).derivatives_at(times, 1)[:, 1, :])
+        damping = joint_damping(plant) * speed.max(axis=0)
     return TorqueBudget(mass, gravity if scenario.gravity_feedforward else np.zeros(n),
-                        acceleration)
+                        acceleration, damping)
 
 
 def propose_gamma1(budget: TorqueBudget, limits, *, reserve: float = 0.05,
-                   fixed: dict[int, float] | None = None) -> np.ndarray:
+                   fixed: dict[int, float] | None = None,
+                   names: list[str] | None = None) -> np.ndarray:
     """The largest ``gamma1`` of the shape ``a_j = (L_j - G_j) / max|M_hat_jj|`` (each joint
     its own budget over its own inertia) with ``budget.bound(gamma1) <= L``, where ``L`` are
     the ``limits`` less ``reserve`` (a fraction kept for what the model leaves out) and
@@ -108,13 +125,14 @@ def propose_gamma1(budget: TorqueBudget, limits, *, reserve: float = 0.05,
     """
     fixed = fixed or {}
     usable = np.asarray(limits, dtype=float) * (1.0 - reserve)
-    room = usable - budget.gravity_abs_max
+    room = usable - budget.feedforward_abs_max
     for i, left in enumerate(room):
         if left <= 0:
-            raise ValueError(f"joint {i + 1}: holding the model against gravity takes up to "
-                             f"{budget.gravity_abs_max[i]:.4g} N m over the trajectory's range, "
-                             f"which leaves nothing of its limit {usable[i]:.4g} N m; move the "
-                             "trajectory or raise the limit")
+            raise ValueError(f"joint {names[i] if names else i + 1!r}: the feedforwards "
+                             f"(gravity, damping) take up to "
+                             f"{budget.feedforward_abs_max[i]:.4g} N m over the trajectory's "
+                             f"range, which leaves nothing of its limit {usable[i]:.4g} N m "
+                             "less the reserve; move or slow the trajectory or raise the limit")
     gamma1 = np.zeros(room.size)
     for j, value in fixed.items():
         gamma1[j] = value

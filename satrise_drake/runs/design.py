@@ -3,17 +3,24 @@
 1. ``gamma1`` from the torque budget (``assembly.torque_budget``): the largest bound on the
    law's acceleration (11) for which ``sum_j max_q |M_hat_ij(q)| gamma1_j + max_q
    |g_hat_i(q)|`` (footnote 9, with the gravity feedforward) stays within the actuators'
-   limits over the trajectory's range, a reserve kept.
+   limits over the trajectory's range, a reserve kept; and on every joint at least
+   ``DEMAND_FACTOR`` times what following the trajectory asks of the law, ``max_t |q_d'' -
+   h_d|`` (``assembly.disturbance_bounds``: the arm's Coriolis terms, its joint damping, the
+   friction, the gravity the feedforward leaves), or the joint would sit at its bound.
 2. ``alpha1``, ``alpha2``, ``alpha3``, ``gamma2`` per joint from its linearised loop
-   (``systems.gain_design``): the widest loop with the phase margin asked (less the phase of
-   a sampled loop's delay) whose ``alpha3`` and ``gamma2`` meet (24), or a bandwidth per joint.
+   (``systems.gain_design``) with the joint's own viscous pole (the description's damping and
+   the friction's viscous part on its inertia): the widest loop with the phase margin asked
+   (less the phase of a sampled loop's delay, 1.5 periods) whose ``alpha3`` and ``gamma2``
+   meet (24), or a bandwidth per joint.
 3. ``beta`` from (24), ``beta gamma1 > zeta_Nd1 + zeta_Nd2 / alpha3``, with the bounds (18)
    taken along the desired trajectory from the model and its friction
    (``assembly.disturbance_bounds``), times ``BETA_FACTOR``.
 4. Checks: the sufficient conditions (24) (``check_gain_conditions``; the last one,
    ``4 lambda gamma_b > rho^2(||w(0)||)``, needs ``rho``, which is not known in closed form, so
    it is never claimed), and the loop margins of the scenario's own Drake diagram broken at
-   the law's output (``runs.margins``), against the phase margin asked.
+   the law's output (``runs.margins``: the plant as simulated, its damping included), against
+   the phase margin asked; a joint at its bound ``gamma1`` at an operating point (its loop
+   open there) is named.
 5. The baselines' fair gains from the proposal (each spec's fair rule), so that a gains file
    runs ``compare`` as it stands.
 
@@ -40,13 +47,20 @@ from satrise_drake.assembly.torque_budget import (
     propose_gamma1,
     torque_budget,
 )
-from satrise_drake.runs.margins import scenario_margins
+from satrise_drake.assembly.viscous import viscous_poles
+from satrise_drake.runs.margins import require_control, scenario_margins
 from satrise_drake.systems.gain_conditions import GainConditionReport, check_gain_conditions
-from satrise_drake.systems.gain_design import JointDesign, design_joint, return_ratio
+from satrise_drake.systems.gain_design import JointDesign, design_joint
 from satrise_drake.systems.gains import SaturatedRiseGains
 
 # beta over its least value of (24).
 BETA_FACTOR = 1.25
+# gamma1 over the acceleration the trajectory asks of the law (``NdBounds.demand``): room for
+# the feedback beyond following the trajectory.
+DEMAND_FACTOR = 1.5
+# A sampled loop's delay in control periods (the zero-order hold's half period and the
+# computation's).
+DELAY_PERIODS = 1.5
 # The paper's arm (its gains are the paper's; a proposal for it is compared with them).
 PAPER_MODEL = "two_link_arm.urdf"
 
@@ -115,6 +129,15 @@ class GainDesign:
     paper: list[dict] | None = None
     # What the design chose that a reader should know (a gamma1 below its budget).
     notes: list[str] = field(default_factory=list)
+    # The joints' names (the model's), in the order of every per-joint list.
+    joint_names: list[str] = field(default_factory=list)
+    # Per joint, the operating points of the margins check [s] where the law sat at its
+    # bound (None: not run).
+    saturated_at_s: list[list[float]] | None = None
+    # Per joint, the gamma1 an even share of the torque budget gives.
+    budget_gamma1: np.ndarray | None = None
+    # Per joint, the viscous pole of its loop [1/s] (``viscous_poles``).
+    viscous_pole_per_s: list[float] = field(default_factory=list)
 
     def gains_document(self) -> dict:
         """The gains file: controller name -> block (``simulate --gains``)."""
@@ -124,43 +147,68 @@ class GainDesign:
 
 def design(scenario: Scenario, settings: DesignSettings | None = None, *,
            progress=None) -> GainDesign:
-    """Proposes saturated RISE gains for ``scenario``'s arm (see the module docstring).
+    """Proposes saturated RISE gains for ``scenario``'s arm (see the module docstring). The
+    scenario's own saturated RISE block needs no gains (or may hold another arm's): the
+    design starts from the arm.
 
     Raises:
-        ValueError: one line: bad settings, or an arm whose gravity leaves no torque.
+        ValueError: one line: bad settings, an arm whose gravity leaves no torque, or a
+            trajectory that asks more of the law than the torque limits give.
     """
     s = validate_scenario(scenario)
     n = s.num_joints
+    names = list(s.model_facts().joint_names)
     settings = copy.deepcopy(settings or DesignSettings()).validate(n)
     limits = np.asarray(s.torque_limits_nm, dtype=float)
     budget = torque_budget(s, configuration_range(s).points)
-    # A sampled loop: the hold and the computation cost about 1.5 periods of delay.
-    delay = 1.5 * s.control_period_s
-    budget_gamma1 = propose_gamma1(budget, limits, reserve=settings.torque_reserve)
+    bounds = nd_bounds(s)
+    floors = DEMAND_FACTOR * bounds.demand
+    poles = viscous_poles(s)
+    delay = DELAY_PERIODS * s.control_period_s
+    budget_gamma1 = propose_gamma1(budget, limits, reserve=settings.torque_reserve,
+                                   names=names)
     fixed: dict[int, float] = {}
-    for _ in range(n):  # a joint whose loop speed caps its gamma1 leaves budget to the others
-        gamma1 = propose_gamma1(budget, limits, reserve=settings.torque_reserve, fixed=fixed)
-        joints = [design_joint(float(g1), phase_margin_deg=settings.phase_margin_deg,
-                               bandwidth_rad_s=(settings.bandwidth_rad_s[i]
-                                                if settings.bandwidth_rad_s else None),
-                               delay_s=delay, conditions=settings.conditions,
-                               max_crossover_rad_s=settings.max_crossover_rad_s)
-                  for i, g1 in enumerate(gamma1)]
+    notes = []
+    for _ in range(2 * n + 1):
+        # The free joints share the budget at a common scale. A joint whose loop speed caps
+        # its gamma1 keeps the cap, and the others share what it leaves; then a joint below
+        # what its trajectory asks is raised to that, and the others share the rest.
+        gamma1 = propose_gamma1(budget, limits, reserve=settings.torque_reserve, fixed=fixed,
+                                names=names)
+        joints = [_design_joint(names[i], float(g1), settings, delay, float(poles[i]),
+                                float(floors[i]),
+                                settings.bandwidth_rad_s[i] if settings.bandwidth_rad_s else None)
+                  for i, g1 in enumerate(np.maximum(gamma1, floors))]
         capped = {i: joint.gamma1 for i, joint in enumerate(joints)
-                  if i not in fixed and joint.gamma1 < 0.99 * gamma1[i]}
-        if not capped:
+                  if i not in fixed and joint.gamma1 < 0.99 * max(gamma1[i], floors[i])}
+        if capped:
+            fixed.update(capped)
+            continue
+        low = {i: float(floors[i]) for i in range(n) if i not in fixed and gamma1[i] < floors[i]}
+        if not low:
             break
-        fixed.update(capped)
-    notes = [f"joint {i + 1}: gamma1 {joints[i].gamma1:.4g} rad/s^2 of the budget's "
-             f"{budget_gamma1[i]:.4g}, so that its loop, at most "
-             f"{settings.max_crossover_rad_s:g} rad/s fast, meets (24); the other joints "
-             "share what it leaves" for i in sorted(fixed)]
+        fixed.update(low)
+    _check_room(gamma1, budget, limits, settings.torque_reserve, floors, names, s)
+    for i in sorted(fixed):
+        if joints[i].gamma1 <= floors[i] * 1.0001 and floors[i] > 0:
+            notes.append(f"joint {names[i]!r}: gamma1 {joints[i].gamma1:.4g} rad/s^2, "
+                         f"{DEMAND_FACTOR:g} times the {bounds.demand[i]:.4g} its trajectory "
+                         "asks of the law (its damping, Coriolis terms and friction); the "
+                         "other joints share what it leaves")
+        else:
+            notes.append(f"joint {names[i]!r}: gamma1 {joints[i].gamma1:.4g} rad/s^2, below "
+                         f"the {budget_gamma1[i]:.4g} an even share of the torque budget "
+                         f"gives, so that its loop, at most {settings.max_crossover_rad_s:g} "
+                         "rad/s fast, meets (24); the other joints share what it leaves")
+    for i, pole in enumerate(poles):
+        if pole > 0.1 * joints[i].crossover_rad_s:
+            notes.append(f"joint {names[i]!r}: its viscous terms (joint damping and friction) "
+                         f"put a pole at {pole:.4g} 1/s in its loop, designed with it")
     gamma1 = np.array([j.gamma1 for j in joints])
     trial = SaturatedRiseGains(
         alpha1=[j.alpha1 for j in joints], alpha2=[j.alpha2 for j in joints],
         alpha3=[j.alpha3 for j in joints], gamma1=[j.gamma1 for j in joints],
         gamma2=[j.gamma2 for j in joints], beta=[1.0] * n)
-    bounds = nd_bounds(s)
     unmet = list(bounds.reasons)
     if np.all(np.isfinite(bounds.zeta_nd1)):
         need = bounds.zeta_nd1 + np.where(np.isfinite(bounds.zeta_nd2), bounds.zeta_nd2, 0.0) \
@@ -182,13 +230,13 @@ def design(scenario: Scenario, settings: DesignSettings | None = None, *,
     bound = budget.bound(gains.gamma1)
     for i, (b, limit) in enumerate(zip(bound, limits)):
         if b > limit:
-            unmet.append(f"joint {i + 1}: the torque bound {b:.4g} N m exceeds the limit "
+            unmet.append(f"joint {names[i]!r}: the torque bound {b:.4g} N m exceeds the limit "
                          f"{limit:.4g} N m")
     if not s.gravity_feedforward and np.any(budget.gravity_acceleration_max > 0.01 * gamma1):
         worst = int(np.argmax(budget.gravity_acceleration_max / gamma1))
         unmet.append(f"without gravity feedforward the law itself must hold the arm: gravity "
                      f"asks up to {budget.gravity_acceleration_max[worst]:.3g} rad/s^2 of joint "
-                     f"{worst + 1}'s gamma1 = {gamma1[worst]:.3g} (set gravity_feedforward)")
+                     f"{names[worst]!r}'s gamma1 = {gamma1[worst]:.3g} (set gravity_feedforward)")
     if s.controller_inertia_scale != 1.0 or s.controller_model:
         unmet.append("the controller's model differs from the arm: (24) and the torque bound "
                      "are those of the controller's model")
@@ -202,27 +250,43 @@ def design(scenario: Scenario, settings: DesignSettings | None = None, *,
         if not np.all(np.isfinite(bounds.zeta_nd2)):
             unmet.append("(24) beta holds without the N_d' term (it has no bound)")
     else:
-        missing = [str(i + 1) for i, z in enumerate(zetas) if z is None]
+        missing = [names[i] for i, z in enumerate(zetas) if z is None]
         if missing:
-            unmet.append(f"(24): no zeta meets the conditions on alpha3 and gamma2 of joint "
-                         f"{', '.join(missing)} at this bandwidth")
+            unmet.append(f"(24): no zeta meets the conditions on alpha3 and gamma2 of "
+                         f"{', '.join(map(repr, missing))} at this bandwidth")
     unmet.append("(24)'s last condition, 4 lambda gamma_b > rho^2(||w(0)||), needs rho, which "
                  "is not known in closed form: the region of attraction is not claimed")
     for i, joint in enumerate(joints):
-        if joint.phase_margin_deg < settings.phase_margin_deg - 0.5:
-            unmet.append(f"joint {i + 1}: the linear loop's phase margin is "
-                         f"{joint.phase_margin_deg:.1f} deg, below the {settings.phase_margin_deg:g}"
-                         " asked (with (24)'s conditions; without them it reaches more)")
-    diagram_pm = None
+        if joint.phase_margin_deg <= 0:
+            unmet.append(f"joint {names[i]!r}: no loop with gamma1 = {joint.gamma1:.4g} has a "
+                         "positive phase margin (alpha1 >= 0.75 puts a zero too near its "
+                         "crossover); the loop of the largest margin, "
+                         f"{joint.phase_margin_deg:.3g} deg, is proposed")
+        elif joint.phase_margin_deg < settings.phase_margin_deg - 0.5:
+            unmet.append(f"joint {names[i]!r}: the linear loop's phase margin is "
+                         f"{joint.phase_margin_deg:.3g} deg, below the "
+                         f"{settings.phase_margin_deg:g} asked (with (24)'s conditions; without "
+                         "them it reaches more)")
+    diagram_pm = saturated = None
     if settings.margin_points:
         result = scenario_margins(proposed, DEFAULT_CONTROLLER, break_at="control",
                                   points=settings.margin_points, counterpart=False,
                                   progress=progress)
         diagram_pm = [row["phase_margin_deg"]["worst"] for row in result.summary()]
+        saturated = [[result.times[k] for k in range(len(result.times)) if result.saturated[k][i]]
+                     for i in range(n)]
         for i, pm in enumerate(diagram_pm):
-            if pm < settings.phase_margin_deg - 2.0:
-                unmet.append(f"joint {i + 1}: the diagram's worst phase margin is {pm:.1f} deg "
-                             f"(the linear design's {joints[i].phase_margin_deg:.1f})")
+            if saturated[i]:
+                unmet.append(f"joint {names[i]!r} is at its bound gamma1 at t = "
+                             f"{', '.join(f'{t:.3g}' for t in saturated[i])} s of the margins "
+                             "run: its loop is open there (no margin), the joint behind its "
+                             "trajectory")
+            elif not math.isfinite(pm):
+                unmet.append(f"joint {names[i]!r}: the diagram's loop never reaches gain 1 (no "
+                             "crossover): no feedback at any frequency")
+            elif pm < settings.phase_margin_deg - 2.0:
+                unmet.append(f"joint {names[i]!r}: the diagram's worst phase margin is "
+                             f"{pm:.3g} deg (the linear design's {joints[i].phase_margin_deg:.3g})")
     fair = {}
     for name in applicable_controllers(proposed)[0]:
         spec = controller_spec(name)
@@ -232,7 +296,44 @@ def design(scenario: Scenario, settings: DesignSettings | None = None, *,
     return GainDesign(scenario=proposed, settings=settings, gains=gains, joints=joints,
                       budget=budget, torque_limits_nm=limits, torque_bound_nm=bound, nd=bounds,
                       conditions=conditions, diagram_phase_margin_deg=diagram_pm, fair=fair,
-                      unmet=unmet, paper=paper, notes=notes)
+                      unmet=unmet, paper=paper, notes=notes, joint_names=names,
+                      saturated_at_s=saturated, budget_gamma1=budget_gamma1,
+                      viscous_pole_per_s=[float(a) for a in poles])
+
+
+def _design_joint(name: str, gamma1: float, settings: DesignSettings, delay: float,
+                  pole: float, floor: float, bandwidth: float | None) -> JointDesign:
+    """``design_joint`` for one joint; its refusal names the joint."""
+    try:
+        return design_joint(gamma1, phase_margin_deg=settings.phase_margin_deg,
+                            bandwidth_rad_s=bandwidth, delay_s=delay,
+                            conditions=settings.conditions,
+                            max_crossover_rad_s=settings.max_crossover_rad_s,
+                            damping_rad_s=pole, min_gamma1=floor)
+    except ValueError as error:
+        raise ValueError(f"joint {name!r}: {error}") from None
+
+
+def _check_room(gamma1, budget: TorqueBudget, limits, reserve: float, floors,
+                names: list[str], scenario: Scenario) -> None:
+    """One line where the joints' least gamma1 (what their trajectory asks of the law)
+    already takes more torque than a joint's limit gives."""
+    usable = np.asarray(limits, dtype=float) * (1.0 - reserve)
+    bound = budget.bound(gamma1)
+    over = np.flatnonzero(bound > usable * (1 + 1e-9))
+    if over.size and np.any(gamma1 <= floors * (1 + 1e-9)):
+        i = int(over[np.argmax((bound / usable)[over])])
+        damped = any(scenario.model_facts().damping)
+        hint = ("set damping_feedforward: true (the law then need not push the desired motion "
+                "through the joints' damping), or " if damped and not
+                scenario.damping_feedforward else "")
+        asking = [names[j] for j in range(len(names)) if gamma1[j] <= floors[j] * (1 + 1e-9)]
+        raise ValueError(
+            f"the trajectory asks more of the law than the torque limits give: with gamma1 "
+            f"at {DEMAND_FACTOR:g} times what {', '.join(map(repr, asking))} need(s) to follow "
+            f"it, the torque bound of joint {names[i]!r} is {bound[i]:.4g} N m, above its "
+            f"{usable[i]:.4g} N m (its limit less the {100 * reserve:g} % reserve); "
+            f"{hint}slow the trajectory (amplitude_deg, frequency_rad_s) or raise the limits")
 
 
 def _rounded(gains: SaturatedRiseGains) -> SaturatedRiseGains:
@@ -272,13 +373,15 @@ def _paper_rows(scenario: Scenario, gains: SaturatedRiseGains, budget: TorqueBud
 
 
 def _linear_margin(gains: SaturatedRiseGains, i: int) -> tuple[float, float]:
-    """Crossover and phase margin of joint ``i``'s ``return_ratio`` (on a fine grid)."""
-    omega = np.geomspace(0.1, 1e4, 20000)
-    values = return_ratio(1j * omega, gains.alpha1[i], gains.alpha2[i], gains.alpha3[i],
-                          gains.gamma1[i], gains.gamma2[i])
-    crossings = np.flatnonzero(np.diff(np.sign(np.abs(values) - 1.0)))
-    if not crossings.size:
+    """Crossover and phase margin of joint ``i``'s ``return_ratio`` (python-control's
+    ``stability_margins`` on its transfer function)."""
+    control = require_control()
+    a1, a2, a3, g1, g2 = (getattr(gains, name)[i] for name in ("alpha1", "alpha2", "alpha3",
+                                                               "gamma1", "gamma2"))
+    k = a2 + a3 + g2 - a1
+    loop = control.tf(g1 * k * np.array([1.0, a1 + g2, a1 * g2 + 1.0]),
+                      [1.0, g1 + g2, 0.0, 0.0, 0.0])
+    _, margin, _, _, crossover, _ = control.stability_margins(loop)
+    if not (math.isfinite(crossover) and crossover > 0):
         return math.nan, math.inf
-    k = crossings[0]
-    margin = 180.0 + math.degrees(np.angle(values[k]))
-    return float(omega[k]), float(margin - 360.0 if margin > 180.0 else margin)
+    return float(crossover), float(margin)

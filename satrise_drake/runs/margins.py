@@ -39,8 +39,11 @@ from satrise_drake.assembly.linearization import (
 from satrise_drake.assembly.loop import BREAK_POINTS
 from satrise_drake.assembly.registry import DEFAULT_CONTROLLER
 from satrise_drake.assembly.scenario import Scenario
+from satrise_drake.runs.integration import arm_stiffness
 from satrise_drake.runs.simulate import make_simulator
 
+# An output at this fraction of its bound or more counts as at the bound (the loop open).
+SATURATED = 0.99
 
 def require_control():
     """python-control, or a one-line ValueError saying how to install it."""
@@ -145,8 +148,8 @@ class MarginsResult:
     break_at: str
     # The control period [s]; 0 for a continuous loop.
     period: float
-    # The channels of the break: "joint 1", ... (torque, control) or "q 1", ..., "qdot 1",
-    # ... (state).
+    # The channels of the break: the joints by the model's names (torque, control) or "q
+    # NAME", ..., "qdot NAME", ... (state).
     channels: list[str]
     # The operating points' times [s].
     times: list[float]
@@ -156,6 +159,9 @@ class MarginsResult:
     margins: list[list[Margins]]
     # Whether the linear loop, all channels closed, is stable at each point.
     stable: list[bool]
+    # Per point and joint: the controller's output at its a-priori bound there (the saturated
+    # RISE law at gamma1: the loop open through that joint, its margin none).
+    saturated: list[list[bool]] = field(default_factory=list)
     without_friction: bool = False
     # For a sampled loop: the same of its continuous counterpart, and per point and channel
     # the phase the sampled chain costs at the counterpart's crossover [deg].
@@ -279,24 +285,40 @@ def _margins_along(scenario: Scenario, controller: str, break_at: str, points: i
     closed = build_experiment(scenario, controller, log=False)
     opened = build_experiment(scenario, controller, log=False, break_at=break_at)
     converted = to_autodiff(opened.diagram)  # before the run: a system that does not convert
-    n = closed.loop.num_joints
-    channels = ([f"q {i + 1}" for i in range(n)] + [f"qdot {i + 1}" for i in range(n)]
-                if break_at == "state" else [f"joint {i + 1}" for i in range(n)])
+    names = list(closed.scenario.model_facts().joint_names)
+    channels = ([f"q {name}" for name in names] + [f"qdot {name}" for name in names]
+                if break_at == "state" else names)
     simulator = make_simulator(closed, scenario)
     simulator.Initialize()
     period = scenario.control_period_s
     times = operating_times(scenario, points)
-    models, margins, stable = [], [], []
+    # A stiff arm's flow over one period needs steps its fastest mode allows (RK3's bound
+    # 2.51, with room).
+    rate = arm_stiffness(scenario, closed.loop.plant).rate_per_s if period > 0 else 0.0
+    substeps = max(10, math.ceil(rate * period / 1.25))
+    spec = closed.spec
+    block = closed.scenario.controllers.get(controller)
+    bound = (np.asarray(spec.control_bound(block), dtype=float)
+             if spec.control_bound is not None and block is not None else None)
+    controller_system = closed.loop.controller
+    models, margins, stable, saturated = [], [], [], []
     for k, t in enumerate(times):
         simulator.AdvanceTo(t)
         context = opened.diagram.CreateDefaultContext()
         context.SetTimeStateAndParametersFrom(simulator.get_context())
-        model = linearize(opened.diagram, context, period=period, converted=converted)
+        model = linearize(opened.diagram, context, period=period, converted=converted,
+                          substeps=substeps)
         models.append(model)
         margins.append([margins_of(model.loop_at(i), period) for i in range(len(channels))])
         stable.append(closed_loop_stable(model))
+        if bound is not None:
+            control = controller_system.GetOutputPort("control").Eval(
+                controller_system.GetMyContextFromRoot(simulator.get_context()))
+            saturated.append([bool(v) for v in np.abs(control) >= SATURATED * bound])
+        else:
+            saturated.append([False] * len(names))
         if progress is not None:
             progress(k + 1, len(times))
     return MarginsResult(scenario=scenario.name, controller=controller, break_at=break_at,
                          period=period, channels=channels, times=times, models=models,
-                         margins=margins, stable=stable)
+                         margins=margins, stable=stable, saturated=saturated)

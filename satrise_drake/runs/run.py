@@ -38,6 +38,17 @@ class Summary:
     # Each joint limit of the model the arm crossed (position or speed), one line each with
     # the first time and the extreme value; empty: none.
     limits_crossed: list[str] = field(default_factory=list)
+    # The joints' names, in the order of every per-joint figure.
+    joint_names: list[str] = field(default_factory=list)
+    # What the simulated plant is not of the description (a mimic coupling dropped, a
+    # transmission's reduction or a friction attribute Drake ignores...), one line each.
+    model_notes: list[str] = field(default_factory=list)
+    # How the run was integrated (``runs.integration.Integration``: the scheme, whether the
+    # scenario's or one chosen for a stiff arm, and why); empty for a driven run.
+    integration: dict = field(default_factory=dict)
+    # Per joint, the fraction of the steady state with the law at its bound (|u_i| >= 0.99
+    # gamma1_i): a joint held there is not tracking by feedback; empty without a bound.
+    saturated_fraction: list[float] = field(default_factory=list)
 
     def to_dict(self) -> dict:
         """Plain data for JSON; a figure that could not be formed (NaN, e.g. the steady-state

@@ -17,8 +17,9 @@ from satrise_drake.assembly.experiment import (
     set_context,
     structure_key,
 )
-from satrise_drake.assembly.registry import DEFAULT_CONTROLLER
+from satrise_drake.assembly.registry import DEFAULT_CONTROLLER, controller_spec
 from satrise_drake.assembly.scenario import Scenario, SimulationConfig, validate_scenario
+from satrise_drake.runs.integration import Integration, choose_integration
 from satrise_drake.runs.metrics import rms, steady_state_mask
 from satrise_drake.runs.run import Run, Summary
 
@@ -43,13 +44,18 @@ def configure_simulator(simulator: Simulator, config: SimulationConfig | None = 
 
 def make_simulator(experiment: Experiment, scenario: Scenario | None = None) -> Simulator:
     """A Simulator on a new default Context of ``experiment``'s diagram, set to the
-    integration settings of ``scenario`` (default: the experiment's) and to everything of it
-    that the diagram takes from its Context: initial state, friction, a payload from the
-    start (``assembly.experiment.CONTEXT_SETTERS``)."""
-    scenario = scenario or experiment.scenario
-    simulator = configure_simulator(Simulator(experiment.diagram), scenario.simulation)
+    integration settings of ``scenario`` (default: the experiment's; an implicit scheme for
+    an arm too stiff for its own, ``runs.integration.choose_integration``) and to everything
+    of it that the diagram takes from its Context: initial state, friction, a payload from
+    the start (``assembly.experiment.CONTEXT_SETTERS``)."""
+    return _simulator(experiment, scenario or experiment.scenario)[0]
+
+
+def _simulator(experiment: Experiment, scenario: Scenario) -> tuple[Simulator, Integration]:
+    config, integration = choose_integration(scenario, experiment.loop.plant)
+    simulator = configure_simulator(Simulator(experiment.diagram), config)
     set_context(experiment, simulator.get_mutable_context(), scenario)
-    return simulator
+    return simulator, integration
 
 
 class Runner:
@@ -93,7 +99,7 @@ class Runner:
             raise ValueError("this Runner's diagram does not fit the scenario (it differs in "
                              "more than initial state, friction and payload)")
         experiment = self.experiment
-        simulator = make_simulator(experiment, scenario)
+        simulator, integration = _simulator(experiment, scenario)
         context = simulator.get_mutable_context()
         payload = scenario.payload
         attach_at = payload.attach_time_s if payload.mass_kg > 0 else math.inf
@@ -119,7 +125,9 @@ class Runner:
             if progress is not None:
                 progress(context.get_time(), duration)
         wall = time.perf_counter() - wall_start
-        return _collect(experiment, scenario, simulator, duration, wall, failure)
+        run = _collect(experiment, scenario, simulator, duration, wall, failure)
+        run.summary.integration = integration.to_dict()
+        return run
 
 
 def simulate(
@@ -230,6 +238,7 @@ def summarize(scenario: Scenario, controller: str, t: np.ndarray, arrays: dict, 
     try:
         mask = steady_state_mask(t, scenario.steady_state_from_s)
     except ValueError:  # the run ended before its steady state: no figures to form
+        mask = None
         rms_error = rms_torque = np.full(n, np.nan)
     else:
         with np.errstate(over="ignore"):
@@ -239,6 +248,13 @@ def summarize(scenario: Scenario, controller: str, t: np.ndarray, arrays: dict, 
                                and np.all(np.isfinite(rms_torque))):
             all_finite = False
             failure = "a steady-state RMS overflowed (the signals are finite, their squares not)"
+    facts = scenario.model_facts()
+    bound = _control_bound(scenario, controller)
+    saturated = []
+    if bound is not None and mask is not None:
+        with np.errstate(invalid="ignore"):
+            at_bound = np.abs(arrays["u"][mask]) >= 0.99 * bound
+        saturated = [float(v) for v in at_bound.mean(axis=0)]
     summary = Summary(
         controller=controller,
         scenario=scenario.name,
@@ -253,9 +269,23 @@ def summarize(scenario: Scenario, controller: str, t: np.ndarray, arrays: dict, 
         real_time_factor=end_time / wall if wall > 0 else math.inf,
         all_finite=bool(all_finite),
         max_abs_control=_floats(np.max(np.abs(arrays["u"]), axis=0)),
-        limits_crossed=limits_crossed(t, arrays["q"], arrays["qdot"], scenario.model_facts()),
+        limits_crossed=limits_crossed(t, arrays["q"], arrays["qdot"], facts),
+        joint_names=list(facts.joint_names),
+        model_notes=list(facts.notes),
+        saturated_fraction=saturated,
     )
     return summary, failure
+
+
+def _control_bound(scenario: Scenario, controller: str):
+    """The a-priori bound on the controller's output per joint (its spec's
+    ``control_bound``: the saturated RISE law's ``gamma1``, eq. (11)), or None."""
+    spec = controller_spec(controller)
+    block = scenario.controllers.get(controller)
+    if spec.control_bound is None or block is None:
+        return None
+    bound = np.asarray(spec.control_bound(block), dtype=float)
+    return bound if bound.shape == (scenario.num_joints,) else None
 
 
 def limits_crossed(t: np.ndarray, q: np.ndarray, qdot: np.ndarray, facts) -> list[str]:

@@ -39,6 +39,17 @@ class SaturatedRiseGains:
     # Gain of the sign term in eq. (12).
     beta: list[float] = field(default_factory=lambda: [3.8, 3.8])
 
+    @classmethod
+    def none(cls) -> "SaturatedRiseGains":
+        """No gains given (every list empty): what a scenario's block holds until
+        ``satrise-drake design`` proposes gains for its arm."""
+        return cls(**{name: [] for name in GAIN_NAMES})
+
+    @property
+    def given(self) -> bool:
+        """Whether any gain is given (``none()`` gives none)."""
+        return any(np.size(getattr(self, name)) for name in GAIN_NAMES)
+
     @property
     def num_joints(self) -> int:
         """The number of joints, taken from ``gamma1``."""
