@@ -67,8 +67,21 @@ def test_a_scenario_of_another_arm_states_only_what_it_runs(tmp_path):
     assert friction.coulomb_nm == [0.1, 0.2, 0.3] and friction.viscous_nm_s_per_rad == [0.0] * 3
 
 
+def test_a_scenario_without_a_trajectory_holds_the_arm_at_home(tmp_path):
+    """No field of the paper's two-joint trajectory leaks into another arm's: left out, the
+    trajectory holds the home pose; an amplitude alone asks for its frequency by name."""
+    lines = THREE_LINKS.splitlines(keepends=True)
+    start = next(i for i, line in enumerate(lines) if line.startswith("trajectory"))
+    end = next(i for i in range(start + 1, len(lines)) if not lines[i].startswith(" "))
+    held = load_scenario(write(tmp_path, "".join(lines[:start] + lines[end:])))
+    assert held.trajectory.amplitude_deg == [0.0] * 3 and held.trajectory.offset_deg == [0.0] * 3
+    text = "".join(lines[:start] + lines[end:]) + "trajectory: {amplitude_deg: [5, 5, 5]}\n"
+    with pytest.raises(ValueError, match=r"trajectory 'frequency_rad_s' must be given with "
+                                         r"'amplitude_deg'"):
+        load_scenario(write(tmp_path, text))
+
+
 @pytest.mark.parametrize("drop, match", [
-    ("trajectory", r"scenario 'trajectory': trajectory 'offset_deg' must have 3 entries"),
     # The model gives its joints no effort limit (the paper's arm gives them: 60 and 15 N m).
     ("torque_limits_nm", (r"scenario 'torque_limits_nm': the model 'three_link_arm.urdf' "
                           r"gives joint 'joint0' no effort limit; set torque_limits_nm")),

@@ -348,8 +348,10 @@ _SAID_PER_JOINT = ("'friction' attribute", "mechanicalReduction", "mimic")
 
 
 def _warning_text(message: str) -> str:
-    """"<file>:<line>: warning: <text>": the text alone says what is wrong."""
-    return " ".join(message.split(": warning: ", 1)[-1].split())
+    """"<file>:<line>: warning: <text>": the text alone says what is wrong (without Drake's
+    source location)."""
+    text = " ".join(message.split(": warning: ", 1)[-1].split())
+    return re.sub(r"Failure at \S+ in \w+\(\): ", "", text)
 
 
 class _Heard(logging.Filter):
@@ -405,6 +407,7 @@ def load_arm(model: str, builder: DiagramBuilder | None = None,
     if not gravity:
         plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
     plant.Finalize()
+    _check_altered(plant, loaded)
     _check_chain(plant, loaded.path)
     return plant
 
@@ -417,6 +420,8 @@ class LoadedArm:
     path: str
     instances: list
     notes: list[str] = field(default_factory=list)
+    # (body, Drake's warning) for each inertia Drake replaced (``_check_altered``).
+    altered: list[tuple[str, str]] = field(default_factory=list)
 
 
 def add_arm(plant: MultibodyPlant, model: str, options: ModelOptions | None = None, *,
@@ -444,12 +449,8 @@ def add_arm(plant: MultibodyPlant, model: str, options: ModelOptions | None = No
                      "discrete plant)")
     with _Listening() as heard:
         instances = _parse(plant, path, kind, options, scope, drop)
-    for message in heard.messages:
-        # Not a tag Drake ignores: a body whose inertia Drake replaced is not the arm
-        # described, and a run on it would be silently wrong.
-        if any(sign in message for sign in _ALTERED):
-            raise ValueError(f"cannot load model {path!r}: {_warning_text(message)[:200]} (fix "
-                             "the description; Drake would simulate another inertia)")
+    altered = [(_inertia_body(message, facts), _warning_text(message))
+               for message in heard.messages if any(sign in message for sign in _ALTERED)]
     _weld_base(plant, instances, options.base, path)
     # A description's constraints (a mimic joint's coupling) act only in a discrete plant;
     # in this continuous one they would do nothing, and they keep joints from being locked.
@@ -458,7 +459,30 @@ def add_arm(plant: MultibodyPlant, model: str, options: ModelOptions | None = No
     _lock_joints(plant, instances, options.locked_joints, path)
     _add_actuators(plant, instances, facts, options, path)
     notes += _notes(plant, instances, facts, options, heard.messages)
-    return LoadedArm(path, list(instances), notes)
+    return LoadedArm(path, list(instances), notes, altered)
+
+
+def _inertia_body(message: str, facts: DescriptionFacts) -> str:
+    """The link of Drake's warning about an inertia, by its line ("<file>:<line>: ..."), or
+    "" where the line names none."""
+    match = re.search(r":(\d+): warning:", message)
+    return facts.inertial_lines.get(int(match.group(1)), "") if match else ""
+
+
+def _check_altered(plant: MultibodyPlant, loaded: "LoadedArm") -> None:
+    """A body whose inertia Drake replaced (not physical as written) is not the arm
+    described: refused where it moves, since a run on it would be silently wrong; noted
+    where it is fixed to the world (the dynamics never see its inertia)."""
+    fixed = {body.name() for body in plant.GetBodiesWeldedTo(plant.world_body())}
+    for body, text in loaded.altered:
+        if body and body in fixed:
+            loaded.notes.append(f"body {body!r}: Drake replaced its inertia, which is not "
+                                f"physical as written; it is fixed to the world, so the arm's "
+                                f"dynamics do not see it ({text[:120]})")
+            continue
+        where = f"body {body!r}: " if body else ""
+        raise ValueError(f"cannot load model {loaded.path!r}: {where}{text[:200]} (fix the "
+                         "description; Drake would simulate another inertia)")
 
 
 def _parser(plant, path: str, options: ModelOptions, scope: str) -> Parser:
@@ -759,6 +783,7 @@ def _model_facts(path: str, modified_ns: int, size: int, options: str) -> ModelF
     loaded = add_arm(plant, path, yaml_load_typed(schema=ModelOptions, data=options),
                      geometry=False)
     plant.Finalize()
+    _check_altered(plant, loaded)
     _check_chain(plant, path)
     fixed = {body.index() for body in plant.GetBodiesWeldedTo(plant.world_body())}
     bodies = (plant.get_body(BodyIndex(i)) for i in range(plant.num_bodies()))

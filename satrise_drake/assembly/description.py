@@ -31,6 +31,9 @@ class DescriptionFacts:
     mimics: dict[str, tuple[str, float, float]] = field(default_factory=dict)
     # The joint's type attribute (URDF).
     types: dict[str, str] = field(default_factory=dict)
+    # The line of each <inertial> element -> its link (to name the body of Drake's warning
+    # about an inertia, which gives the line).
+    inertial_lines: dict[int, str] = field(default_factory=dict)
 
 
 def _number(text) -> float:
@@ -43,8 +46,10 @@ def _number(text) -> float:
 class _Reader:
     """An expat handler collecting ``DescriptionFacts`` from URDF or SDFormat text."""
 
-    def __init__(self):
+    def __init__(self, parser):
+        self.parser = parser
         self.stack: list[str] = []
+        self.link = ""  # the link being read
         self.joint = ""  # the joint being read
         self.transmission_joints: list[str] = []
         self.reduction = math.nan
@@ -55,6 +60,10 @@ class _Reader:
         parent = self.stack[-1] if self.stack else ""
         self.stack.append(tag)
         self.text = []
+        if tag == "link" and parent in ("robot", "model"):
+            self.link = attributes.get("name", "")
+        elif tag == "inertial" and parent == "link" and self.link:
+            self.facts.inertial_lines[self.parser.CurrentLineNumber] = self.link
         if tag == "joint" and parent in ("robot", "model"):
             self.joint = attributes.get("name", "")
             if self.joint and "type" in attributes:
@@ -105,8 +114,8 @@ def read_description(path: str) -> DescriptionFacts:
     where the file does not parse: Drake's own parse names that problem)."""
     if not path.lower().endswith((".urdf", ".sdf")):
         return DescriptionFacts()
-    reader = _Reader()
     parser = expat.ParserCreate()
+    reader = _Reader(parser)
     parser.StartElementHandler = reader.start
     parser.EndElementHandler = reader.end
     parser.CharacterDataHandler = reader.characters

@@ -158,9 +158,9 @@ class Scenario:
     initial_position_deg: list[float] = field(default_factory=list)
     # q'(0) per joint [deg/s]; empty: at rest.
     initial_velocity_deg_s: list[float] = field(default_factory=list)
-    # Desired trajectory (section VI's form or waypoints; the default is the paper's, for
-    # two joints).
-    trajectory: TrajectoryParams = field(default_factory=TrajectoryParams)
+    # Desired trajectory (section VI's form or waypoints); left out: the arm held at its
+    # home (a field of the sine left out follows the joint count: no offset, no amplitude).
+    trajectory: TrajectoryParams = field(default_factory=TrajectoryParams.hold)
     # The trajectory's home is the initial position (the shape starts from the arm's pose).
     trajectory_from_initial_position: bool = False
     # A CSV or YAML file of waypoints (``assembly.waypoints``); when given, its times and
@@ -426,7 +426,7 @@ def validate_scenario(scenario: Scenario) -> "Scenario":
             raise ValueError("scenario 'trajectory_from_initial_position' needs "
                              "'initial_position_deg' (the pose the trajectory starts from)")
         s.trajectory.home_deg = [float(v) for v in s.initial_position_deg]
-    _delegated("trajectory", s.trajectory.arrays, n)
+    s.trajectory = _delegated("trajectory", s.trajectory.for_joints, n)
     trajectory = DesiredTrajectory(s.trajectory)
     if not s.initial_position_deg:
         s.initial_position_deg = np.degrees(trajectory.state(0.0)[:n]).tolist()

@@ -55,6 +55,8 @@ from satrise_drake.systems.gains import SaturatedRiseGains
 
 # beta over its least value of (24).
 BETA_FACTOR = 1.25
+# beta's least value (a gain must be positive; (24) asks none where N_d is zero).
+BETA_MIN = 1e-3
 # gamma1 over the acceleration the trajectory asks of the law (``NdBounds.demand``): room for
 # the feedback beyond following the trajectory.
 DEMAND_FACTOR = 1.5
@@ -214,6 +216,11 @@ def design(scenario: Scenario, settings: DesignSettings | None = None, *,
         need = bounds.zeta_nd1 + np.where(np.isfinite(bounds.zeta_nd2), bounds.zeta_nd2, 0.0) \
             / np.asarray(trial.alpha3)
         beta = BETA_FACTOR * need / gamma1
+        if np.any(beta < BETA_MIN):
+            notes.append(f"beta at least {BETA_MIN:g} on every joint: (24) asks less where N_d "
+                         "is (nearly) zero along the trajectory (the arm held still, no "
+                         "friction), and the gain must be positive")
+            beta = np.maximum(beta, BETA_MIN)
     else:
         beta = np.full(n, 1.0)
         unmet.append("beta: no bound on N_d, so (24)'s condition on beta cannot be met; "

@@ -1,6 +1,7 @@
 """The desired trajectory: section VI's ramped sinusoid with analytic derivatives
 (Assumption 2), or a smooth spline through a user's waypoints, each about a home pose."""
 
+import dataclasses
 from dataclasses import dataclass, field
 from math import comb
 
@@ -46,21 +47,42 @@ class TrajectoryParams:
     waypoint_times_s: list[float] = field(default_factory=list)
     waypoint_positions_deg: list[list[float]] = field(default_factory=list)
 
+    @classmethod
+    def hold(cls) -> "TrajectoryParams":
+        """No motion given: every per-joint field of the sinusoid empty, on any number of
+        joints (see ``arrays``: ``q_d = home``, or a sine where ``amplitude_deg`` is given)."""
+        return cls(offset_deg=[], amplitude_deg=[], frequency_rad_s=[], ramp_per_s3=[])
+
     @property
     def uses_waypoints(self) -> bool:
         return bool(self.waypoint_times_s or self.waypoint_positions_deg)
 
     @property
     def num_joints(self) -> int:
+        """The joints the fields are given for (the longest field; 0: none given)."""
         if self.uses_waypoints:
             return int(np.shape(self.waypoint_positions_deg)[-1]) \
                 if np.ndim(self.waypoint_positions_deg) == 2 else 0
-        return int(np.size(self.offset_deg))
+        return max(int(np.size(getattr(self, name))) for name in TRAJECTORY_FIELDS + ("home_deg",))
+
+    def for_joints(self, num_joints: int) -> "TrajectoryParams":
+        """A copy with the sinusoid's fields resolved for ``num_joints`` joints (``arrays``;
+        an empty ``home_deg`` stays empty: zero on any arm).
+
+        Raises:
+            ValueError: as ``arrays``.
+        """
+        a = self.arrays(num_joints)
+        if self.uses_waypoints:
+            return dataclasses.replace(self)
+        return dataclasses.replace(self, **{name: a[name].tolist() for name in TRAJECTORY_FIELDS})
 
     def arrays(self, num_joints: int | None = None) -> dict[str, np.ndarray]:
         """The validated fields as arrays for ``num_joints`` joints: the sinusoid's
         (``TRAJECTORY_FIELDS``) or ``times_s`` and ``positions_deg`` (rows per time), and
-        ``home_deg``.
+        ``home_deg``. A field of the sinusoid left empty follows the joint count: the
+        offset and the amplitude zero (no motion), the frequency and the ramp needed only
+        where an amplitude (or an offset) is given.
 
         Raises:
             ValueError: one line naming the field.
@@ -69,7 +91,18 @@ class TrajectoryParams:
         if self.uses_waypoints:
             out = _waypoint_arrays(self.waypoint_times_s, self.waypoint_positions_deg, n)
         else:
-            out = per_joint_arrays("trajectory", self, TRAJECTORY_FIELDS, n)
+            given = [name for name in TRAJECTORY_FIELDS if np.size(getattr(self, name))]
+            out = per_joint_arrays("trajectory", self, given, n)
+            for name in ("offset_deg", "amplitude_deg"):
+                out.setdefault(name, np.zeros(n))
+            for name, needs in (("frequency_rad_s", ("amplitude_deg",)),
+                                ("ramp_per_s3", ("amplitude_deg", "offset_deg"))):
+                if name not in out:
+                    used = [field for field in needs if np.any(out[field])]
+                    if used:
+                        raise ValueError(f"trajectory '{name}' must be given with "
+                                         f"'{used[0]}' (one per joint)")
+                    out[name] = np.zeros(n)
             if np.any(out["ramp_per_s3"] < 0):
                 raise ValueError("trajectory 'ramp_per_s3' must be >= 0")
         if self.home_deg:
