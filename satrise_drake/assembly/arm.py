@@ -320,17 +320,14 @@ def _description_text(path: str, kind: str, drop: tuple[str, ...]) -> str | None
 class _Once(logging.Filter):
     """Lets each of Drake's parser warnings through once per process: the same warning of
     another line, or of the same file parsed again (the controller's copy, the animation),
-    is not repeated."""
+    is not repeated (a refusal on one is the loader's own message, every time)."""
 
     def __init__(self):
         super().__init__()
         self.seen = set()
 
     def filter(self, record: logging.LogRecord) -> bool:
-        message = record.getMessage()
-        if any(sign in message for sign in _ALTERED):
-            return True  # the loader refuses the model on it, every time it is parsed
-        key = _warning_text(message)
+        key = _warning_text(record.getMessage())
         if key in self.seen:
             return False
         self.seen.add(key)

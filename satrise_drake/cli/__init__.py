@@ -18,8 +18,8 @@ import threading
 from satrise_drake.cli.prog import PROG
 
 # The command modules, in the order of the help text.
-COMMANDS = ("simulate", "compare", "robustness", "margins", "design", "sweep", "tune", "region",
-            "urdf", "screenshot", "scenarios", "robot", "drive")
+COMMANDS = ("simulate", "compare", "robustness", "margins", "design", "zoo", "sweep", "tune",
+            "region", "urdf", "screenshot", "scenarios", "robot", "drive")
 
 
 def _terminate(signum, frame):

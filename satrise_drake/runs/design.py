@@ -48,6 +48,7 @@ from satrise_drake.assembly.torque_budget import (
     torque_budget,
 )
 from satrise_drake.assembly.viscous import viscous_poles
+from satrise_drake.runs.integration import check_integrable
 from satrise_drake.runs.margins import require_control, scenario_margins
 from satrise_drake.systems.gain_conditions import GainConditionReport, check_gain_conditions
 from satrise_drake.systems.gain_design import JointDesign, design_joint
@@ -161,6 +162,7 @@ def design(scenario: Scenario, settings: DesignSettings | None = None, *,
     n = s.num_joints
     names = list(s.model_facts().joint_names)
     settings = copy.deepcopy(settings or DesignSettings()).validate(n)
+    check_integrable(s)
     limits = np.asarray(s.torque_limits_nm, dtype=float)
     budget = torque_budget(s, configuration_range(s).points)
     bounds = nd_bounds(s)

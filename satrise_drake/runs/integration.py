@@ -21,6 +21,16 @@ switch resolution: 0.86x real time and within 0.023 deg of a reference at 10 us,
 loop ``radau3`` (one step per sample, within 2e-5 deg of the reference, 2.5x real time).
 With ``simulation.stiffness: as-given`` such an arm is refused before the run, in one line
 naming the joint, its damping and inertia, and the settings to change.
+
+No scheme fits a mode faster than ``MAX_VISCOUS_RATE``: the loop through such a joint needs
+gains in proportion (``systems.gain_design``: ``alpha3`` thousands of times its crossover),
+and on the TIAGo arm's wrist (1 N m s/rad on 4e-6 kg m^2, 2.5e5 1/s) every scheme tried
+fails (``implicit_euler`` and ``radau1`` in Drake's witness isolation, ``radau3`` sampled,
+``velocity_implicit_euler`` in NaN), where the xArm 7's (1.4e4 1/s) runs in all. Such an arm
+is refused before the design and the run (``check_integrable``), naming the joint, its
+damping and its inertia: a real actuator's reflected rotor inertia, which the description
+leaves out, is what bounds that mode (``model_options.rotor_inertia_kg_m2`` and
+``gear_ratio``), or the joint can be locked.
 """
 
 from __future__ import annotations
@@ -42,6 +52,8 @@ STIFF_SCHEMES = {"witness": "implicit_euler", "sampled": "radau3"}
 # An explicit scheme is kept while lambda_max * its least step is below this fraction of its
 # stability bound.
 STIFF_FRACTION = 0.5
+# The fastest viscous mode integrated at all [1/s] (see the module docstring).
+MAX_VISCOUS_RATE = 1.0e5
 
 
 @dataclass(frozen=True)
@@ -101,20 +113,41 @@ def arm_stiffness(scenario: Scenario, plant=None) -> Stiffness:
     return Stiffness(rate, facts.joint_names[joint], float(viscous[joint]), float(inertia))
 
 
+def check_integrable(scenario: Scenario, plant=None) -> Stiffness:
+    """The arm's ``Stiffness``, or one line naming the joint whose viscous mode is faster
+    than ``MAX_VISCOUS_RATE`` (see the module docstring).
+
+    Raises:
+        ValueError: for such a joint.
+    """
+    stiffness = arm_stiffness(scenario, plant)
+    if stiffness.rate_per_s > MAX_VISCOUS_RATE:
+        raise ValueError(
+            f"joint {stiffness.joint!r}: damping {stiffness.viscous:.3g} N m s/rad on "
+            f"{stiffness.inertia:.3g} kg m^2 is a time constant of "
+            f"{stiffness.time_constant_s:.2g} s, faster than any scheme here integrates in the "
+            f"loop (at most {1 / MAX_VISCOUS_RATE:.2g} s); give its actuator's reflected "
+            "inertia (model_options.rotor_inertia_kg_m2 and gear_ratio), or lock it "
+            "(model_options.locked_joints)")
+    return stiffness
+
+
 def choose_integration(scenario: Scenario, plant=None) -> tuple[SimulationConfig, Integration]:
     """The simulation settings a run of ``scenario`` uses (see the module docstring) and
     what they are.
 
     Raises:
-        ValueError: one line, for a stiff arm with ``simulation.stiffness: as-given``.
+        ValueError: one line, for a stiff arm with ``simulation.stiffness: as-given``, or
+            one no scheme fits (``check_integrable``).
     """
     config = scenario.simulation
     scheme = config.simulator.integration_scheme
     bound = EXPLICIT_BOUNDS.get(scheme)
     loop = "sampled" if scenario.control_period_s > 0 else "witness"
+    stiffness = check_integrable(scenario, plant)
     if bound is None:  # an implicit scheme: stable on any damping
-        return config, Integration(scheme, "scenario", "the scenario's scheme", math.nan, "")
-    stiffness = arm_stiffness(scenario, plant)
+        return config, Integration(scheme, "scenario", "the scenario's scheme",
+                                   stiffness.time_constant_s, stiffness.joint)
     least_step = config.switch_resolution_s
     product = stiffness.rate_per_s * least_step
     if product <= STIFF_FRACTION * bound:
