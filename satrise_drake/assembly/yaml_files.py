@@ -23,9 +23,10 @@ __all__ = ["check_fields", "describe", "load_typed", "read_yaml_file", "yaml_val
 
 
 class _StrictLoader(yaml.SafeLoader):
-    """PyYAML's safe loader that refuses a key written twice in one mapping, and reads the
+    """PyYAML's safe loader that refuses a key written twice in one mapping, reads the
     numbers YAML 1.2 (and Drake's own reader) calls floats but YAML 1.1 does not: an exponent
-    without a decimal point or without a sign (``1e-3``, ``2E5``, ``1.0e200``)."""
+    without a decimal point or without a sign (``1e-3``, ``2E5``, ``1.0e200``), and reads
+    Drake's variant tags as Drake does (``_tagged``)."""
 
     def construct_mapping(self, node, deep=False):
         seen = set()
@@ -38,6 +39,20 @@ class _StrictLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
+def _tagged(loader, tag, node):
+    """A tagged mapping (a variant of Drake's schema types, ``!Rpy {deg: [0, 0, 90]}``) as
+    Drake's own reader gives it: the mapping with its tag under ``_tag``, which Drake's
+    ``yaml_dump`` writes back as the tag."""
+    if not isinstance(node, yaml.MappingNode):
+        raise yaml.constructor.ConstructorError(
+            None, None, f"the tag {tag!r} is for a mapping (a variant of Drake's schema, e.g. "
+            "!Rpy {deg: [0, 0, 90]})", node.start_mark)
+    result = loader.construct_mapping(node, deep=True)
+    result["_tag"] = "!" + tag
+    return result
+
+
+_StrictLoader.add_multi_constructor("!", _tagged)
 _StrictLoader.yaml_implicit_resolvers = {
     first: list(resolvers) for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
 _StrictLoader.add_implicit_resolver(

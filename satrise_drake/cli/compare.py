@@ -20,6 +20,7 @@ from satrise_drake.cli.common import (
     with_window,
 )
 from satrise_drake.cli.simulate import html_options, write_html
+from satrise_drake.outputs.animation import check_html_geometry
 from satrise_drake.outputs.comparison import write_comparison
 from satrise_drake.outputs.files import check_output_file, check_output_path, output_lock
 from satrise_drake.runs.compare import compare
@@ -59,6 +60,8 @@ def run(args) -> int:
         info(name)
         return ProgressBar()
 
+    if html:
+        check_html_geometry(scenario.model, scenario.model_options)
     with output_lock(out):
         comparison = compare(scenario, progress=progress)
         reference = (compare(reference_scenario, progress=progress)

@@ -15,6 +15,7 @@ from satrise_drake.cli.common import (
 )
 from satrise_drake.outputs.design import write_design
 from satrise_drake.outputs.files import check_output_path, output_lock
+from satrise_drake.outputs.numbers import significant
 from satrise_drake.runs.design import DesignSettings, design
 
 
@@ -58,13 +59,15 @@ def run(args) -> int:
                         progress=None if args.quiet else RunCounter("operating points"))
         path = write_design(result, out)
     g = result.gains
-    for i in range(len(g.gamma1)):
-        print(f"joint {i + 1}: gamma1 {g.gamma1[i]:.4g}, alpha1 {g.alpha1[i]:.4g}, alpha2 "
+    for line in result.scenario.model_facts().notes:
+        info(f"model: {line}")
+    for i, name in enumerate(result.joint_names):
+        print(f"{name}: gamma1 {g.gamma1[i]:.4g}, alpha1 {g.alpha1[i]:.4g}, alpha2 "
               f"{g.alpha2[i]:.4g}, alpha3 {g.alpha3[i]:.4g}, gamma2 {g.gamma2[i]:.4g}, beta "
               f"{g.beta[i]:.4g}; torque bound {result.torque_bound_nm[i]:.4g} of "
               f"{result.torque_limits_nm[i]:.4g} N m; crossover "
-              f"{result.joints[i].crossover_rad_s:.1f} rad/s, phase margin "
-              f"{result.joints[i].phase_margin_deg:.1f} deg")
+              f"{significant(result.joints[i].crossover_rad_s)} rad/s, phase margin "
+              f"{significant(result.joints[i].phase_margin_deg)} deg")
     for line in result.notes:
         print(line)
     for line in result.unmet:

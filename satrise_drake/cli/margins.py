@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from satrise_drake.assembly.loop import BREAK_POINTS
 from satrise_drake.cli.common import (
     RunCounter,
@@ -17,6 +19,7 @@ from satrise_drake.cli.common import (
 )
 from satrise_drake.outputs.files import check_output_path, output_lock
 from satrise_drake.outputs.margins import write_margins
+from satrise_drake.outputs.numbers import none_or, significant
 from satrise_drake.runs.margins import scenario_margins
 
 
@@ -50,14 +53,25 @@ def run(args) -> int:
         write_margins(result, out)
     for row in result.summary():
         pm, wc = row["phase_margin_deg"], row["crossover_rad_s"]
-        line = (f"{row['channel']}: phase margin {pm['median']:.1f} deg (worst "
-                f"{pm['worst']:.1f}) at {wc['median']:.1f} rad/s")
+        if not math.isfinite(wc["median"]):
+            line = f"{row['channel']}: no gain crossover (phase margin none)"
+        else:
+            line = (f"{row['channel']}: phase margin {none_or(pm['median'])} deg (worst "
+                    f"{none_or(pm['worst'])}) at {none_or(wc['median'])} rad/s")
         if "delay_phase_deg" in row:
-            line += (f"; continuous {row['continuous_phase_margin_deg']:.1f} deg at "
-                     f"{row['continuous_crossover_rad_s']:.1f} rad/s: the sampled chain costs "
-                     f"{row['delay_phase_deg']:.1f} deg there, a delay of "
-                     f"{row['delay_ms']:.2f} ms")
+            line += (f"; continuous {none_or(row['continuous_phase_margin_deg'])} deg at "
+                     f"{none_or(row['continuous_crossover_rad_s'])} rad/s: the sampled chain "
+                     f"costs {none_or(row['delay_phase_deg'])} deg there, a delay of "
+                     f"{none_or(row['delay_ms'])} ms")
         print(line)
-    unstable = len(result.stable) - sum(result.stable)
-    info(f"linearised at {len(result.times)} points ({unstable} unstable); wrote {out}")
+    for k, channels in enumerate(result.saturated):
+        at_bound = [result.channels[i] for i, flag in enumerate(channels) if flag]
+        if at_bound:
+            print(f"at t = {significant(result.times[k])} s: {', '.join(at_bound)} at the "
+                  "controller's bound (the loop open there: no margin)")
+    unstable = result.unstable()
+    for t, channels in unstable.items():
+        print(f"at t = {significant(t)} s the linear loop is unstable"
+              + (f": {', '.join(channels)} with a negative phase margin" if channels else ""))
+    info(f"linearised at {len(result.times)} points ({len(unstable)} unstable); wrote {out}")
     return 0

@@ -16,9 +16,10 @@ def add_parser(commands):
     command.add_argument("--size", type=window_size, default=(1000, 700), metavar="WxH",
                          help="the browser window in pixels (default 1000x700; a tall window "
                               "takes a whole page)")
-    command.add_argument("--timeout", type=positive_float, default=60.0, metavar="S",
-                         help="how long Chromium may take [s] (default 60; a published arm's "
-                              "meshes take longer to draw)")
+    command.add_argument("--timeout", type=positive_float, default=None, metavar="S",
+                         help="how long Chromium may take [s] (default: 60 and 3 per MB of "
+                              "the page: a published arm's meshes and a long recording take "
+                              "longer)")
     return command
 
 

@@ -17,7 +17,7 @@ from satrise_drake.cli.common import (
     scenario_of,
     scenario_option,
 )
-from satrise_drake.outputs.animation import export_run_html
+from satrise_drake.outputs.animation import check_html_geometry, export_run_html
 from satrise_drake.outputs.files import check_output_file, check_output_path, output_lock
 from satrise_drake.outputs.report import write_run
 from satrise_drake.runs.simulate import simulate
@@ -54,11 +54,15 @@ def run(args) -> int:
     out = check_output_path(args.out)
     html = None if args.html is None else check_output_file(args.html, "HTML file", inside=out)
     scenario = scenario_of(args)
+    if html:
+        check_html_geometry(scenario.model, scenario.model_options)
     with output_lock(out):
         result = simulate(scenario, args.controller,
                           progress=None if args.quiet else ProgressBar())
         write_run(result, out, scenario.torque_limits_nm)
     print(json.dumps(result.summary.to_dict(), indent=2))
+    for line in result.summary.model_notes:
+        info(f"model: {line}")
     if html:
         write_html(result, scenario, html, args.fps, args.quiet)
     if not args.quiet:

@@ -123,14 +123,8 @@ def export_run_html(run: Run, model: str, path: str, torque_limits_nm, *,
         with meshcat_session() as session:
             return export_run_html(run, model, path, torque_limits_nm, fps=fps, meshcat=session,
                                    options=options)
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-    arms = add_arm(plant, model, options).instances
-    ghosts = add_arm(plant, model, options, scope=GHOST_PREFIX).instances
-    plant.Finalize()
+    builder, plant, scene_graph, arms, ghosts = _scene(model, options)
     arm, ghost = _moving(plant, arms), _moving(plant, ghosts)
-    for instance in ghosts:
-        _make_translucent(plant, scene_graph, instance)
     visualizer = MeshcatVisualizer.AddToBuilder(
         builder, scene_graph, meshcat, MeshcatVisualizerParams(publish_period=1.0 / fps))
     diagram = builder.Build()
@@ -171,6 +165,38 @@ def export_run_html(run: Run, model: str, path: str, torque_limits_nm, *,
     written = write_static_html(meshcat, path)
     return HtmlExport(path=os.path.abspath(path), size_bytes=written, frames=len(frame_times),
                       fps=fps)
+
+
+def _scene(model: str, options: ModelOptions | None):
+    """The export's arm and its ghost in one plant with a scene graph, finalized: the
+    builder, the plant, the scene graph and the two arms' model instances."""
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
+    arms = add_arm(plant, model, options).instances
+    ghosts = add_arm(plant, model, options, scope=GHOST_PREFIX).instances
+    plant.Finalize()
+    for instance in ghosts:
+        _make_translucent(plant, scene_graph, instance)
+    return builder, plant, scene_graph, arms, ghosts
+
+
+def check_html_geometry(model: str, options: ModelOptions | None = None) -> None:
+    """Loads the geometry an export of ``model`` draws, as the export does (the arm and its
+    ghost, in a scene graph, a Context made), so that a run with ``--html`` refuses before
+    the work, not after it.
+
+    Raises:
+        ValueError: one line naming the model and what Drake refuses in its geometry.
+    """
+    try:
+        builder, *_ = _scene(model, options)
+        builder.Build().CreateDefaultContext()
+    except ValueError as error:
+        raise ValueError(f"--html: {error}") from None
+    except RuntimeError as error:
+        first = str(error).strip().splitlines()[0] if str(error).strip() else "RuntimeError"
+        raise ValueError(f"--html: Drake cannot load the geometry of {model!r}: "
+                         f"{first[:200]}") from None
 
 
 def _moving(plant, instances):

@@ -32,18 +32,34 @@ def find_chromium() -> str | None:
     return None
 
 
+# Chromium's time for a page: this much, and this much per megabyte of it (an exported
+# page embeds its meshes and its recording: a published arm's 10 s run is tens of MB, which
+# Chromium parses before it draws).
+TIMEOUT_BASE_S = 60.0
+TIMEOUT_PER_MB_S = 3.0
+
+
+def default_timeout(html_path: str) -> float:
+    """How long Chromium may take on ``html_path`` by default, by its size [s]."""
+    size_mb = os.path.getsize(html_path) / 1e6 if os.path.isfile(html_path) else 0.0
+    return TIMEOUT_BASE_S + TIMEOUT_PER_MB_S * size_mb
+
+
 def screenshot_html(html_path: str, png_path: str, *, at_s: float = 1.0,
-                    size: tuple[int, int] = (1000, 700), timeout_s: float = 60.0) -> str:
+                    size: tuple[int, int] = (1000, 700),
+                    timeout_s: float | None = None) -> str:
     """Opens ``html_path`` in headless Chromium and saves a screenshot to ``png_path``.
 
     The animation plays in Chromium's virtual time, so the picture shows it ``at_s``
-    seconds in (roughly: the page needs a few frames to load).
+    seconds in (roughly: the page needs a few frames to load). ``timeout_s``: how long
+    Chromium may take (default ``default_timeout``, by the page's size).
 
     Raises:
         ValueError: no Chromium, no such page, or Chromium failed (with its first line).
     """
     if not os.path.isfile(html_path):
         raise ValueError(f"no such HTML file: {html_path!r}")
+    timeout_s = default_timeout(html_path) if timeout_s is None else timeout_s
     if not 0 <= at_s <= LIMITS.screenshot_s:
         raise ValueError(f"the screenshot's time must be within 0 to {LIMITS.screenshot_s:g} s "
                          f"of animation; got {at_s:g}")

@@ -13,8 +13,13 @@ import numpy as np
 
 from satrise_drake.assembly.registry import controller_label, controller_spec
 from satrise_drake.outputs.files import atomic_output_dir, write_json
+from satrise_drake.outputs.numbers import joint_labels, significant
 from satrise_drake.runs.compare import Comparison
 from satrise_drake.runs.run import Run
+
+# Significant figures of the comparison's tables: the rankings below them rest on no digit
+# that is not shown (a tie at these digits is a tie to the reader).
+TABLE_DIGITS = 4
 
 COMPARISON_FILES = ("comparison.json", "comparison.md", "fig1_tracking_errors.png",
                     "fig2_torques.png")
@@ -52,22 +57,24 @@ def comparison_markdown(comparison: Comparison,
                  + ("Simulation figures first, the paper's hardware figures in brackets."
                     if paper else f"The arm has {n} joints; the paper's hardware figures are "
                     f"for its {PAPER_JOINTS}-joint arm and are not shown."))
-    header = (["controller"] + [f"RMS error joint {i + 1} [deg]" for i in range(n)]
-              + [f"RMS torque joint {i + 1} [N m]" for i in range(n)]
+    joints = joint_labels(first.joint_names, n)
+    header = (["controller"] + [f"RMS error {joints[i]} [deg]" for i in range(n)]
+              + [f"RMS torque {joints[i]} [N m]" for i in range(n)]
               + ["max torque [N m]", "gains", "all finite"])
     lines += ["", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for name, run in runs.items():
         s = run.summary
         figures = _paper_hardware(name, n)
 
-        def cell(values, key, i, fmt, figures=figures):
-            text = format(values[i], fmt)
-            return f"{text} ({format(figures[key][i], fmt)})" if figures else text
+        def cell(values, key, i, figures=figures):
+            text = significant(values[i], TABLE_DIGITS)
+            return (f"{text} ({significant(figures[key][i], TABLE_DIGITS)})" if figures
+                    else text)
 
         cells = ([controller_label(name)]
-                 + [cell(s.rms_error_deg, "rms_error_deg", i, ".4f") for i in range(n)]
-                 + [cell(s.rms_torque_nm, "rms_torque_nm", i, ".3f") for i in range(n)]
-                 + [", ".join(f"{v:.1f}" for v in s.max_abs_torque_nm),
+                 + [cell(s.rms_error_deg, "rms_error_deg", i) for i in range(n)]
+                 + [cell(s.rms_torque_nm, "rms_torque_nm", i) for i in range(n)]
+                 + [", ".join(significant(v) for v in s.max_abs_torque_nm),
                     comparison.gains_from.get(name, "scenario"), str(s.all_finite)])
         lines.append("| " + " | ".join(cells) + " |")
     if comparison.left_out:
@@ -85,7 +92,7 @@ def comparison_markdown(comparison: Comparison,
     for joint in range(n):
         best = names[int(np.argmin(errors[:, joint]))]
         order = " < ".join(controller_label(names[i]) for i in np.argsort(errors[:, joint]))
-        lines.append(f"- Joint {joint + 1}: lowest steady-state RMS error: "
+        lines.append(f"- Joint {joints[joint]}: lowest steady-state RMS error: "
                      f"**{controller_label(best)}** ({order}).")
     lines += _paper_rankings(runs, n)
     return "\n".join(lines) + "\n"
@@ -114,20 +121,21 @@ def _beside(comparison: Comparison, reference: Comparison) -> list[str]:
     runs, n = comparison.runs, _joints(comparison.runs)
     name, reference_name = comparison.scenario.name, reference.scenario.name
     paper_shown = n == PAPER_JOINTS
+    joints = joint_labels(next(iter(runs.values())).summary.joint_names, n)
     lines = ["", f"## Beside `{reference_name}`", "",
              f"Steady-state RMS error [deg]: `{name}` / `{reference_name}`"
              + (" / paper hardware." if paper_shown else "."), "",
-             "| controller | " + " | ".join(f"joint {i + 1}" for i in range(n)) + " |",
+             "| controller | " + " | ".join(joints) + " |",
              "|---|" + "---|" * n]
     for controller, run in runs.items():
         ref = reference.runs.get(controller)
         figures = (_paper_hardware(controller, n) or {}).get("rms_error_deg")
         cells = []
         for i in range(n):
-            parts = [f"{run.summary.rms_error_deg[i]:.4f}",
-                     f"{ref.summary.rms_error_deg[i]:.4f}" if ref else "-"]
+            parts = [significant(run.summary.rms_error_deg[i], TABLE_DIGITS),
+                     significant(ref.summary.rms_error_deg[i], TABLE_DIGITS) if ref else "-"]
             if paper_shown:
-                parts.append(f"{figures[i]:.4f}" if figures else "-")
+                parts.append(significant(figures[i], TABLE_DIGITS) if figures else "-")
             cells.append(" / ".join(parts))
         lines.append(f"| {controller_label(controller)} | {' | '.join(cells)} |")
     return lines
@@ -154,7 +162,8 @@ def plot_tracking_errors(runs: dict[str, Run], path: str) -> None:
     for ax, run in zip(axes, runs.values()):
         e1 = np.degrees(run["e1"])
         for i in range(e1.shape[1]):
-            ax.plot(run.t, e1[:, i], lw=0.8, label=f"joint {i + 1}")
+            ax.plot(run.t, e1[:, i], lw=0.8,
+                    label=joint_labels(run.summary.joint_names, e1.shape[1])[i])
         ax.set_yscale("symlog", linthresh=0.1)
         ax.set_ylabel("$e_1$ [deg]")
         _legend(ax, e1.shape[1])
@@ -169,7 +178,8 @@ def plot_torques(runs: dict[str, Run], path: str, torque_limits_nm) -> None:
     for ax, run in zip(axes, runs.values()):
         tau = run["tau"]
         for i in range(tau.shape[1]):
-            line, = ax.plot(run.t, tau[:, i], lw=0.7, label=f"joint {i + 1}")
+            line, = ax.plot(run.t, tau[:, i], lw=0.7,
+                            label=joint_labels(run.summary.joint_names, tau.shape[1])[i])
             for sign in (-1, 1):
                 ax.axhline(sign * torque_limits_nm[i], color=line.get_color(), ls="--", lw=0.8)
         ax.set_ylabel(r"$\tau$ [N m]")

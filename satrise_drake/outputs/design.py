@@ -12,6 +12,7 @@ import numpy as np
 
 from satrise_drake.assembly.registry import DEFAULT_CONTROLLER
 from satrise_drake.outputs.files import atomic_output_dir
+from satrise_drake.outputs.numbers import joint_labels
 
 
 def _plain(value):
@@ -52,6 +53,11 @@ def design_document(result) -> dict:
         "torque_bound_nm": _plain(result.torque_bound_nm),
         "mass_abs_max": _plain(result.budget.mass_abs_max),
         "gravity_abs_max_nm": _plain(result.budget.gravity_abs_max),
+        "joint_names": list(result.joint_names),
+        "viscous_pole_per_s": _plain(result.viscous_pole_per_s),
+        "demand_rad_s2": _plain(result.nd.demand),
+        "damping_feedforward_abs_max_nm": _plain(result.budget.damping_abs_max),
+        "saturated_at_s": _plain(result.saturated_at_s),
         "zeta_nd1": _plain(result.nd.zeta_nd1),
         "zeta_nd2": _plain(result.nd.zeta_nd2),
         "conditions_hold": result.conditions.all_hold if result.conditions else None,
@@ -69,7 +75,7 @@ def _cells(values, digits: str = ".4g") -> list[str]:
 
 def design_markdown(result) -> str:
     g, n = result.gains, len(result.joints)
-    head = "| | " + " | ".join(f"joint {i + 1}" for i in range(n)) + " |"
+    head = "| | " + " | ".join(joint_labels(result.joint_names, n)) + " |"
     rule = "|---|" + "---|" * n
     rows = [
         ("gamma1 [rad/s^2]", g.gamma1), ("alpha1", g.alpha1), ("alpha2", g.alpha2),
@@ -80,7 +86,10 @@ def design_markdown(result) -> str:
     if result.diagram_phase_margin_deg is not None:
         rows.append(("the diagram's worst phase margin [deg]", result.diagram_phase_margin_deg))
     rows += [
-        ("torque bound sum_j max abs(M_hat_ij) gamma1_j + max abs(g_hat_i) [N m]",
+        ("the viscous pole of the joint's loop [1/s]", result.viscous_pole_per_s or [0.0] * n),
+        ("max_t abs(q_d'' - h_d), what the trajectory asks of the law [rad/s^2]",
+         result.nd.demand),
+        ("torque bound sum_j max abs(M_hat_ij) gamma1_j + the feedforwards [N m]",
          result.torque_bound_nm),
         ("torque limit [N m]", result.torque_limits_nm),
         ("max abs(g_hat_i) over the range [N m]", result.budget.gravity_abs_max),

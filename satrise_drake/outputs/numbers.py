@@ -41,3 +41,10 @@ def tick_formatter():
     from matplotlib.ticker import FuncFormatter
 
     return FuncFormatter(lambda value, _: significant(value, DIGITS + 1))
+
+
+def joint_labels(names, n: int) -> list[str]:
+    """The joints' names for tables and figures (a run's ``summary.joint_names``), or
+    ``joint 1`` ... where a record has none."""
+    names = list(names or [])
+    return names if len(names) == n and all(names) else [f"joint {i + 1}" for i in range(n)]

@@ -12,6 +12,7 @@ import matplotlib.backends.backend_agg
 import matplotlib.pyplot as plt
 import numpy as np
 
+from satrise_drake.outputs.numbers import joint_labels, significant, tick_formatter
 from satrise_drake.runs.run import Run
 
 
@@ -28,6 +29,7 @@ def plot_tracking_error(run: Run, path: str, *, zoom_deg: float | None = None) -
     fig, axes = plt.subplots(n, 2, figsize=(11, 2.6 * n + 0.6), squeeze=False,
                              sharex="col", gridspec_kw={"width_ratios": [1, 1.4]})
     steady = t >= t_ss
+    names = joint_labels(run.summary.joint_names, n)
     for i in range(n):
         ax_full, ax_ss = axes[i]
         ax_full.plot(t, e1[:, i], color=f"C{i}", lw=1.0)
@@ -40,8 +42,9 @@ def plot_tracking_error(run: Run, path: str, *, zoom_deg: float | None = None) -
             ax_ss.set_ylim(-limit, limit)
         ax_ss.axhline(0, color="0.6", lw=0.6)
         ax_ss.grid(alpha=0.3)
-        ax_ss.set_title(f"joint {i + 1}, steady state: RMS "
-                        f"{run.summary.rms_error_deg[i]:.3f} deg", fontsize=9)
+        ax_ss.yaxis.set_major_formatter(tick_formatter())
+        ax_ss.set_title(f"{names[i]}, steady state: RMS "
+                        f"{significant(run.summary.rms_error_deg[i])} deg", fontsize=9)
     axes[0, 0].set_title(f"{run.summary.controller}: tracking error", fontsize=9)
     axes[-1, 0].set_xlabel("time [s]")
     axes[-1, 1].set_xlabel("time [s]")
@@ -56,6 +59,7 @@ def plot_torque(run: Run, path: str, torque_limits_nm) -> None:
     t = run.t
     n = tau.shape[1]
     fig, axes = plt.subplots(n, 1, figsize=(9, 2.3 * n + 0.6), squeeze=False, sharex=True)
+    names = joint_labels(run.summary.joint_names, n)
     for i in range(n):
         ax = axes[i, 0]
         ax.plot(t, tau[:, i], color=f"C{i}", lw=0.8)
@@ -65,8 +69,8 @@ def plot_torque(run: Run, path: str, torque_limits_nm) -> None:
         ax.set_ylim(-1.15 * limit, 1.15 * limit)
         ax.set_ylabel(f"$\\tau_{i + 1}$ [N m]")
         ax.grid(alpha=0.3)
-        ax.set_title(f"joint {i + 1}: limit +-{limit:g} N m, steady-state RMS "
-                     f"{run.summary.rms_torque_nm[i]:.2f} N m", fontsize=9)
+        ax.set_title(f"{names[i]}: limit +-{limit:g} N m, steady-state RMS "
+                     f"{significant(run.summary.rms_torque_nm[i])} N m", fontsize=9)
     axes[-1, 0].set_xlabel("time [s]")
     fig.tight_layout()
     fig.savefig(path, dpi=110)

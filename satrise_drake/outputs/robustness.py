@@ -2,10 +2,9 @@
 
 import os
 
-import numpy as np
-
 from satrise_drake.assembly.registry import controller_label
 from satrise_drake.outputs.files import atomic_output_dir, write_json
+from satrise_drake.outputs.numbers import joint_labels, significant
 from satrise_drake.runs.robustness import CaseResult
 
 ROBUSTNESS_FILES = ("robustness.json", "robustness.md")
@@ -14,7 +13,8 @@ ROBUSTNESS_FILES = ("robustness.json", "robustness.md")
 def robustness_markdown(results: list[CaseResult]) -> str:
     n = max((len(run.summary.rms_error_deg) for r in results for run in r.runs.values()),
             default=len(results[0].actuator_limits) if results else 0)
-    header = (["case", "controller"] + [f"error joint {i + 1}" for i in range(n)]
+    names = next((run.summary.joint_names for r in results for run in r.runs.values()), [])
+    header = (["case", "controller"] + [f"error {label}" for label in joint_labels(names, n)]
               + ["max torque", "actuator limits", "all finite", "within limits"])
     lines = ["# Robustness matrix", "",
              ("Steady-state RMS error per joint [deg]; max |torque| over the run [N m] against "
@@ -24,10 +24,9 @@ def robustness_markdown(results: list[CaseResult]) -> str:
         limits = ", ".join(f"{v:g}" for v in result.actuator_limits)
         for name, run in result.runs.items():
             s = run.summary
-            errors = [("-" if e is None or not np.isfinite(e) else f"{e:.4f}")
-                      for e in s.rms_error_deg]
+            errors = [significant(e, 4) for e in s.rms_error_deg]
             cells = ([result.case.name, controller_label(name)] + errors
-                     + [", ".join(f"{v:.1f}" for v in s.max_abs_torque_nm), limits,
+                     + [", ".join(significant(v) for v in s.max_abs_torque_nm), limits,
                         str(s.all_finite), str(result.within_limits(name))])
             lines.append("| " + " | ".join(cells) + " |")
         for name, reason in result.refused.items():

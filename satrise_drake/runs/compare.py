@@ -7,8 +7,8 @@ import copy
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from satrise_drake.assembly.experiment import controller_block
-from satrise_drake.assembly.registry import controller_names, controller_spec
+from satrise_drake.assembly.experiment import controller_block, make_controller
+from satrise_drake.assembly.registry import DEFAULT_CONTROLLER, controller_names, controller_spec
 from satrise_drake.assembly.scenario import Scenario, validate_scenario
 from satrise_drake.runs.run import Run
 from satrise_drake.runs.simulate import ProgressCallback, simulate
@@ -49,6 +49,11 @@ def compare(
     for name in names:
         controller_spec(name)  # an unknown name fails before any run
     scenario = validate_scenario(scenario)
+    if DEFAULT_CONTROLLER in names and not controller_spec(DEFAULT_CONTROLLER).applies_to(
+            scenario):
+        # The law the comparison is about, and the baselines' fair rules follow its loop:
+        # without its gains (``design`` proposes them) there is nothing to compare.
+        make_controller(scenario, DEFAULT_CONTROLLER)
     result = Comparison(scenario, {})
     filled = {}
     for name in names:

@@ -53,6 +53,7 @@ from satrise_drake.runs.margins import require_control, scenario_margins
 from satrise_drake.systems.gain_conditions import GainConditionReport, check_gain_conditions
 from satrise_drake.systems.gain_design import JointDesign, design_joint
 from satrise_drake.systems.gains import SaturatedRiseGains
+from satrise_drake.systems.per_joint import describe
 
 # beta over its least value of (24).
 BETA_FACTOR = 1.25
@@ -61,6 +62,9 @@ BETA_MIN = 1e-3
 # gamma1 over the acceleration the trajectory asks of the law (``NdBounds.demand``): room for
 # the feedback beyond following the trajectory.
 DEMAND_FACTOR = 1.5
+# The crossovers a design may ask for [rad/s]: a loop slower than 0.1 rad/s tracks nothing in
+# a run, one faster than 1e4 rad/s outruns every sampled loop and the margins' frequencies.
+CROSSOVER_RANGE_RAD_S = (0.1, 1e4)
 # A sampled loop's delay in control periods (the zero-order hold's half period and the
 # computation's).
 DELAY_PERIODS = 1.5
@@ -92,13 +96,15 @@ class DesignSettings:
         if not (0 < self.phase_margin_deg < 80):
             raise ValueError(f"the phase margin must be within (0, 80) deg; got "
                              f"{self.phase_margin_deg}")
+        low, high = CROSSOVER_RANGE_RAD_S
         if self.bandwidth_rad_s and (len(self.bandwidth_rad_s) != n or not all(
-                math.isfinite(w) and w > 0 for w in self.bandwidth_rad_s)):
-            raise ValueError(f"the bandwidths must be {n} positive numbers (one per joint); got "
-                             f"{self.bandwidth_rad_s}")
-        if not (math.isfinite(self.max_crossover_rad_s) and self.max_crossover_rad_s > 0):
-            raise ValueError(f"the largest crossover must be positive; got "
-                             f"{self.max_crossover_rad_s}")
+                math.isfinite(w) and low <= w <= high for w in self.bandwidth_rad_s)):
+            raise ValueError(f"the bandwidths must be {n} numbers (one per joint) from {low:g} to "
+                             f"{high:g} rad/s; got {describe(self.bandwidth_rad_s)}")
+        if not (math.isfinite(self.max_crossover_rad_s)
+                and low <= self.max_crossover_rad_s <= high):
+            raise ValueError(f"the largest crossover must be from {low:g} to {high:g} rad/s; got "
+                             f"{self.max_crossover_rad_s:g}")
         if not 0 <= self.torque_reserve < 1:
             raise ValueError(f"the torque reserve must be within [0, 1); got "
                              f"{self.torque_reserve}")
@@ -158,6 +164,7 @@ def design(scenario: Scenario, settings: DesignSettings | None = None, *,
         ValueError: one line: bad settings, an arm whose gravity leaves no torque, or a
             trajectory that asks more of the law than the torque limits give.
     """
+    require_control("design")
     s = validate_scenario(scenario)
     n = s.num_joints
     names = list(s.model_facts().joint_names)
@@ -384,7 +391,7 @@ def _paper_rows(scenario: Scenario, gains: SaturatedRiseGains, budget: TorqueBud
 def _linear_margin(gains: SaturatedRiseGains, i: int) -> tuple[float, float]:
     """Crossover and phase margin of joint ``i``'s ``return_ratio`` (python-control's
     ``stability_margins`` on its transfer function)."""
-    control = require_control()
+    control = require_control("design")
     a1, a2, a3, g1, g2 = (getattr(gains, name)[i] for name in ("alpha1", "alpha2", "alpha3",
                                                                "gamma1", "gamma2"))
     k = a2 + a3 + g2 - a1

@@ -45,12 +45,13 @@ from satrise_drake.runs.simulate import make_simulator
 # An output at this fraction of its bound or more counts as at the bound (the loop open).
 SATURATED = 0.99
 
-def require_control():
-    """python-control, or a one-line ValueError saying how to install it."""
+def require_control(what: str = "margins"):
+    """python-control, or a one-line ValueError naming what needs it and the extra that
+    installs it."""
     try:
         import control
     except ImportError:
-        raise ValueError("the margins need python-control: "
+        raise ValueError(f"{what} needs python-control, the package's 'analysis' extra: "
                          "pip install 'satrise-drake[analysis]'") from None
     return control
 
@@ -173,6 +174,14 @@ class MarginsResult:
         control = require_control()
         model = self.models[point]
         return control.ss(*model.loop_at(channel), model.period if model.sampled else 0)
+
+    def unstable(self) -> dict[float, list[str]]:
+        """Per operating point whose closed linear loop is unstable, its time and the
+        channels whose own loop has a negative phase margin there (the joints that make it
+        so; empty where no single channel does)."""
+        return {self.times[k]: [channel for i, channel in enumerate(self.channels)
+                                if self.margins[k][i].phase_margin_deg < 0]
+                for k, stable in enumerate(self.stable) if not stable}
 
     def column(self, channel: int, name: str) -> np.ndarray:
         """One ``Margins`` field of one channel over the points."""

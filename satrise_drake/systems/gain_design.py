@@ -253,8 +253,9 @@ def design_joint(gamma1: float, *, phase_margin_deg: float = 25.0,
         alpha3 = ALPHA3_FACTOR * least
         alpha2 = total - alpha3
     if alpha2 <= 0 or alpha3 <= 0:
-        raise ValueError(f"gamma1 = {gamma1:.4g}: the loop crossing at {w:.4g} rad/s leaves no "
-                         "positive alpha2 and alpha3; ask for a smaller bandwidth")
+        raise ValueError(f"gamma1 = {gamma1:.4g}: a loop crossing over as low as {w:.4g} rad/s "
+                         "needs alpha2 + alpha3 below zero (even the least gains cross over "
+                         "above it); ask for a larger bandwidth")
     zeta = None
     if alpha3 > least:
         # zeta^2 between 1/gamma2 and 4 (alpha3 - 1/2) / gamma1^2: their geometric mean.

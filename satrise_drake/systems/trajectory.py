@@ -18,6 +18,12 @@ from satrise_drake.systems.per_joint import describe, per_joint_arrays
 TRAJECTORY_FIELDS = ("offset_deg", "amplitude_deg", "frequency_rad_s", "ramp_per_s3")
 # A waypoint trajectory holds its last point for this long after it [s] (beyond any run).
 HOLD_S = 1.0e6
+# Waypoint times lie within [0, HOLD_S] and at least this far apart [s] (Drake's spline
+# refuses times closer than the doubles can tell apart, and ends the process on a time of
+# 1e300); every angle of the trajectory within +-MAX_ANGLE_DEG, every rate within MAX_RATE.
+MIN_WAYPOINT_SPACING_S = 1e-6
+MAX_ANGLE_DEG = 1e6
+MAX_RATE = 1e6
 
 
 @dataclass
@@ -105,8 +111,16 @@ class TrajectoryParams:
                     out[name] = np.zeros(n)
             if np.any(out["ramp_per_s3"] < 0):
                 raise ValueError("trajectory 'ramp_per_s3' must be >= 0")
+            for name, bound in (("offset_deg", MAX_ANGLE_DEG), ("amplitude_deg", MAX_ANGLE_DEG),
+                                ("frequency_rad_s", MAX_RATE), ("ramp_per_s3", MAX_RATE)):
+                if np.max(np.abs(out[name])) > bound:
+                    raise ValueError(f"trajectory '{name}' must be within +-{bound:g}; got "
+                                     f"{describe(getattr(self, name))}")
         if self.home_deg:
             out.update(per_joint_arrays("trajectory", self, ("home_deg",), n))
+            if np.max(np.abs(out["home_deg"])) > MAX_ANGLE_DEG:
+                raise ValueError(f"trajectory 'home_deg' must be within +-{MAX_ANGLE_DEG:g}; "
+                                 f"got {describe(self.home_deg)}")
         else:
             out["home_deg"] = np.zeros(n)
         return out
@@ -131,6 +145,17 @@ def _waypoint_arrays(times, positions, n: int) -> dict[str, np.ndarray]:
     if t[0] != 0.0 or np.any(np.diff(t) <= 0):
         raise ValueError(f"trajectory 'waypoint_times_s' must start at 0 and increase; got "
                          f"{describe(times)}")
+    if t[-1] > HOLD_S:
+        raise ValueError(f"trajectory 'waypoint_times_s' must end by {HOLD_S:g} s; got "
+                         f"{t[-1]:g} s")
+    if np.min(np.diff(t)) < MIN_WAYPOINT_SPACING_S:
+        k = int(np.argmin(np.diff(t)))
+        raise ValueError(f"trajectory 'waypoint_times_s' must be at least "
+                         f"{MIN_WAYPOINT_SPACING_S:g} s apart; waypoints {k} and {k + 1} are "
+                         f"{t[k + 1] - t[k]:.3g} s apart")
+    if np.max(np.abs(q)) > MAX_ANGLE_DEG:
+        raise ValueError(f"trajectory 'waypoint_positions_deg' must be within "
+                         f"+-{MAX_ANGLE_DEG:g} deg; got {np.max(np.abs(q)):.3g}")
     return {"times_s": t, "positions_deg": q}
 
 
