@@ -58,13 +58,13 @@ def test_report_states_the_rankings_and_the_paper_figures():
     runs["adaptive-bounded"] = fake_run("adaptive-bounded", [9.0, 1.5])  # joint 1 reordered
     text = comparison_markdown(comparison(runs))
     assert text.count("**holds** here") == 1
-    assert ("Joint 1, the paper's hardware order (saturated RISE < adaptive bounded-torque < "
+    assert ("joint 1, the paper's hardware order (saturated RISE < adaptive bounded-torque < "
             "PID with anti-windup): **does not hold** here (saturated RISE < PID") in text
     runs["adaptive-bounded"] = fake_run("adaptive-bounded", [9.0, 0.5])
     runs["saturated-rise"] = fake_run("saturated-rise", [0.1, 0.7])
     text = comparison_markdown(comparison(runs))
     assert text.count("**does not hold** here") == 2
-    assert "Joint 2: lowest steady-state RMS error: **adaptive bounded-torque**" in text
+    assert "- joint 2: lowest steady-state RMS error: **adaptive bounded-torque**" in text
 
 
 def test_report_of_another_arm_has_a_column_per_joint_and_no_paper_figures():
@@ -76,9 +76,9 @@ def test_report_of_another_arm_has_a_column_per_joint_and_no_paper_figures():
     header = next(line for line in text.splitlines() if line.startswith("| controller"))
     assert "RMS error joint 3 [deg]" in header and "RMS torque joint 3 [N m]" in header
     assert "(8.3857)" not in text and "are not shown" in text
-    assert "| PID with anti-windup | 8.0000 | 1.0000 | 3.0000 |" in text
+    assert "| PID with anti-windup | 8 | 1 | 3 |" in text  # significant figures
     assert "fair rule" in text and "- adaptive bounded-torque: the planar regressor" in text
-    assert "Joint 3: lowest steady-state RMS error: **saturated RISE**" in text
+    assert "- joint 3: lowest steady-state RMS error: **saturated RISE**" in text
     assert "paper's hardware order" not in text
 
 

@@ -201,9 +201,9 @@ def test_a_table_holds_the_numbers_of_its_file():
     for row, (name, summary) in zip(table.rows, data.items()):
         assert row[0] == results._label(name)
         for j, error in enumerate(summary["rms_error_deg"]):
-            assert f"{error:.4f}" in row[1 + j]
+            assert results._g(error, 4) in row[1 + j]
         n = len(summary["rms_error_deg"])
         for j, torque in enumerate(summary["rms_torque_nm"]):
-            assert row[1 + n + j].startswith(f"{torque:.2f}")
+            assert row[1 + n + j].startswith(results._g(torque))
     best = min(data, key=lambda name: data[name]["rms_error_deg"][0])
     assert table.rows[list(data).index(best)][1].startswith("**")

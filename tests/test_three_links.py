@@ -39,7 +39,7 @@ def test_simulate_and_compare(tmp_path, capsys):
     assert data["gains_from"] == {"pid-antiwindup": "fair rule", "saturated-rise": "scenario"}
     assert "adaptive-bounded" in data["left_out"]
     report = (out / "comparison.md").read_text()
-    assert "RMS error joint 3 [deg]" in report and "Joint 3: lowest" in report
+    assert "RMS error joint2 [deg]" in report and "joint2: lowest" in report
     assert "are not shown" in report  # the paper's figures are for its two joints
 
 
@@ -49,7 +49,7 @@ def test_margins_robustness_and_a_sweep(tmp_path, capsys):
     assert run_cli(["margins", "--scenario", SCENARIO, "--points", "1", "--out", str(out),
                     "--quiet"]) == 0
     margins = json.loads((out / "margins.json").read_text())
-    assert [row["channel"] for row in margins["summary"]] == ["joint 1", "joint 2", "joint 3"]
+    assert [row["channel"] for row in margins["summary"]] == ["joint0", "joint1", "joint2"]
     cases = tmp_path / "cases.yaml"
     cases.write_text("duration_s: 0.6\nsteady_state_from_s: 0.3\ncases:\n  - name: nominal\n"
                      "  - name: heavier\n    overrides: {controller_inertia_scale: 1.2}\n"
@@ -65,7 +65,7 @@ def test_margins_robustness_and_a_sweep(tmp_path, capsys):
     refused = data["cases"]["two-joint-disturbance"]["refused"]
     assert set(refused) == {"pid-antiwindup", "saturated-rise"}
     assert "does not fit 'three-link-arm'" in refused["saturated-rise"]
-    assert "| error joint 3 |" in (out / "robustness.md").read_text()
+    assert "| error joint2 |" in (out / "robustness.md").read_text()
     require("dask.distributed")
     sweep = tmp_path / "sweep.yaml"
     sweep.write_text(f"base: {SCENARIO}\nduration_s: 0.6\nsteady_state_from_s: 0.3\n"

@@ -278,6 +278,20 @@ def _f(value, digits: int) -> str:
     return f"{value:.{digits}f}"
 
 
+def _g(value, digits: int = 3) -> str:
+    """``value`` to ``digits`` significant figures (the digits that carry a result on any
+    arm: 0.000285, not 0.0003), ``n/a`` for none."""
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "n/a"
+    return format(value, f".{digits}g")
+
+
+def _joint_names(document: dict, n: int) -> list[str]:
+    """The joints' names a results file gives (``joint_names``), or ``joint 1`` ..."""
+    names = document.get("joint_names") or []
+    return list(names) if len(names) == n else [f"joint {i + 1}" for i in range(n)]
+
+
 def _pair(values, digits: int) -> str:
     return ", ".join(_f(v, digits) for v in values)
 
@@ -295,17 +309,18 @@ def table_experiment(summary_file: str) -> Table:
     s = load(summary_file)
     paper = _paper(s["controller"]) or {}
     n = len(s["rms_error_deg"])
-    header = ["", *[f"joint {i + 1}" for i in range(n)]]
-    rows = [["RMS error, this simulation", *[f"{v:.4f} deg" for v in s["rms_error_deg"]]]]
+    paper = paper if n == 2 else {}
+    header = ["", *_joint_names(s, n)]
+    rows = [["RMS error, this simulation", *[f"{_g(v, 4)} deg" for v in s["rms_error_deg"]]]]
     if paper:
         rows.append(["RMS error, the paper's hardware",
                      *[f"{v:.4f} deg" for v in paper["rms_error_deg"]]])
-    rows.append(["RMS torque, this simulation", *[f"{v:.2f} N m" for v in s["rms_torque_nm"]]])
+    rows.append(["RMS torque, this simulation", *[f"{_g(v)} N m" for v in s["rms_torque_nm"]]])
     if paper:
         rows.append(["RMS torque, the paper's hardware",
                      *[f"{v:.4f} N m" for v in paper["rms_torque_nm"]]])
     rows.append(["largest torque over the run",
-                 *[f"{v:.1f} N m" for v in s["max_abs_torque_nm"]]])
+                 *[f"{_g(v)} N m" for v in s["max_abs_torque_nm"]]])
     rows.append(["sign switches (witness events)", *[f"{v:,}" for v in
                                                      s.get("sign_switch_events") or []]])
     return Table(header, rows)
@@ -316,18 +331,20 @@ def table_comparison(comparison_file: str) -> Table:
     hardware figures in brackets (on an arm of the paper's two joints only), the lowest error
     per joint in bold."""
     runs = _controllers(load(comparison_file))
-    n = len(next(iter(runs.values()))["rms_error_deg"])
+    first = next(iter(runs.values()))
+    n = len(first["rms_error_deg"])
+    joints = _joint_names(first, n)
     best = [min(r["rms_error_deg"][j] for r in runs.values()) for j in range(n)]
-    header = ["controller", *[f"error joint {j + 1} [deg]" for j in range(n)],
-              *[f"torque joint {j + 1} [N m]" for j in range(n)]]
+    header = ["controller", *[f"error {joints[j]} [deg]" for j in range(n)],
+              *[f"torque {joints[j]} [N m]" for j in range(n)]]
     rows = []
     for name, r in runs.items():
         paper = _paper(name) if n == 2 else None
         errors = []
         for j in range(n):
-            text = _bold_if(f"{r['rms_error_deg'][j]:.4f}", r["rms_error_deg"][j] == best[j])
+            text = _bold_if(_g(r["rms_error_deg"][j], 4), r["rms_error_deg"][j] == best[j])
             errors.append(text + (f" ({paper['rms_error_deg'][j]:.4f})" if paper else ""))
-        torques = [f"{r['rms_torque_nm'][j]:.2f}"
+        torques = [_g(r["rms_torque_nm"][j])
                    + (f" ({paper['rms_torque_nm'][j]:.2f})" if paper else "") for j in range(n)]
         rows.append([_label(name), *errors, *torques])
     return Table(header, rows)
@@ -571,12 +588,14 @@ def table_design(design_file: str) -> Table:
     rows = [[name, *[number(v) for v in d["gains"][name]]]
             for name in ("gamma1", "alpha1", "alpha2", "alpha3", "gamma2", "beta")]
     rows += [
-        ["crossover [rad/s]", *[f"{j['crossover_rad_s']:.1f}" for j in d["joints"]]],
-        ["phase margin, linear [deg]", *[f"{j['phase_margin_deg']:.1f}" for j in d["joints"]]],
+        ["crossover [rad/s]", *[_g(j["crossover_rad_s"]) for j in d["joints"]]],
+        ["phase margin, linear [deg]", *[_g(j["phase_margin_deg"]) for j in d["joints"]]],
     ]
     if d.get("diagram_phase_margin_deg"):
         rows.append(["phase margin, diagram's worst [deg]",
-                     *[f"{v:.1f}" for v in d["diagram_phase_margin_deg"]]])
+                     *["none" if v is None else _g(v) for v in d["diagram_phase_margin_deg"]]])
+    if d.get("viscous_pole_per_s"):
+        rows.append(["viscous pole of the loop [1/s]", *[_g(v) for v in d["viscous_pole_per_s"]]])
     rows += [
         ["torque bound / limit [N m]", *[f"{b:.3g} / {limit:.3g}" for b, limit in
                                         zip(d["torque_bound_nm"], d["torque_limits_nm"])]],
@@ -584,7 +603,34 @@ def table_design(design_file: str) -> Table:
         ["zeta_Nd1, zeta_Nd2", *[f"{number(a, '.3g')}, {number(b, '.3g')}"
                                  for a, b in zip(d["zeta_nd1"], d["zeta_nd2"])]],
     ]
-    return Table(["", *[f"joint {i + 1}" for i in range(n)]], rows)
+    return Table(["", *_joint_names(d, n)], rows)
+
+
+def table_zoo(zoo_file: str) -> Table:
+    """The zoo (``satrise-drake zoo``): per arm its joints, damping, the design's time, the
+    worst steady-state RMS error of each loop, the worst torque over its limit, the
+    diagram's worst phase margin, the real-time factors, and whether it meets the figures
+    (or why not)."""
+    z = load(zoo_file)
+    header = ["arm", "joints", "damping [N m s/rad]", "fastest viscous mode [s]", "design [s]",
+              "worst RMS, continuous [deg]", "worst RMS, 1 kHz [deg]", "worst torque / limit",
+              "worst phase margin [deg]", "real time, continuous / 1 kHz", "result"]
+    rows = []
+    for r in z["rows"]:
+        damping = [v for v in r["damping"] if v] or [0.0]
+        spread = (_g(damping[0]) if min(damping) == max(damping)
+                  else f"{_g(min(damping))} to {_g(max(damping))}")
+        loops = [r["continuous"], r["sampled"]]
+        torque = max((f["torque_over_limit"] for f in loops if f), default=None)
+        worst = [_g(max(f["rms_error_deg"])) if f else "n/a" for f in loops]
+        speed = " / ".join(f"{_g(f['real_time_factor'], 2)}x" if f else "n/a" for f in loops)
+        status = r["status"]
+        result = "meets" if status == ["meets"] else "; ".join(status)
+        rows.append([f"`{r['arm']}`", str(r["joints"]), spread,
+                     _g(r["viscous_time_constant_s"]) if r["viscous_time_constant_s"] else "none",
+                     _g(r["design_time_s"]), *worst, _g(torque),
+                     _g(r["worst_phase_margin_deg"]), speed, result])
+    return Table(header, rows)
 
 
 def table_design_paper(design_file: str) -> Table:
@@ -660,6 +706,7 @@ TABLES = {
     "design-paper": table_design_paper,
     "timing": table_timing,
     "tracking": table_tracking,
+    "zoo": table_zoo,
 }
 
 

@@ -34,6 +34,7 @@ own-arm/published_arm.urdf: satrise-drake urdf --p 3.473 0.196 0.242 --out docs/
 own-arm/run: satrise-drake simulate --scenario docs/results/own-arm/published-arm.yaml --out docs/results/own-arm/run
 screenshots/notebook.png: sphinx-build -W -b html docs docs/_build/html && satrise-drake screenshot docs/_build/html/notebooks/own_diagram.html --out docs/results/screenshots/notebook.png --at 5 --size 1100x5600
 screenshots/api-systems.png: sphinx-build -W -b html docs docs/_build/html && satrise-drake screenshot docs/_build/html/api/systems.html --out docs/results/screenshots/api-systems.png --at 1 --size 1100x2400
+zoo: satrise-drake zoo --out docs/results/zoo
 your-robot/panda-design: satrise-drake design --scenario panda --out docs/results/your-robot/panda-design
 your-robot/ur5-design: satrise-drake design --scenario ur5 --out docs/results/your-robot/ur5-design
 your-robot/paper-design: satrise-drake design --scenario paper-experiment --out docs/results/your-robot/paper-design

@@ -67,9 +67,10 @@ def comparison_markdown(comparison: Comparison,
         figures = _paper_hardware(name, n)
 
         def cell(values, key, i, figures=figures):
+            # The paper's figures as it prints them (errors to 4 decimals, torques to 3).
             text = significant(values[i], TABLE_DIGITS)
-            return (f"{text} ({significant(figures[key][i], TABLE_DIGITS)})" if figures
-                    else text)
+            published = ".4f" if key == "rms_error_deg" else ".3f"
+            return f"{text} ({format(figures[key][i], published)})" if figures else text
 
         cells = ([controller_label(name)]
                  + [cell(s.rms_error_deg, "rms_error_deg", i) for i in range(n)]
@@ -92,7 +93,7 @@ def comparison_markdown(comparison: Comparison,
     for joint in range(n):
         best = names[int(np.argmin(errors[:, joint]))]
         order = " < ".join(controller_label(names[i]) for i in np.argsort(errors[:, joint]))
-        lines.append(f"- Joint {joints[joint]}: lowest steady-state RMS error: "
+        lines.append(f"- {joints[joint]}: lowest steady-state RMS error: "
                      f"**{controller_label(best)}** ({order}).")
     lines += _paper_rankings(runs, n)
     return "\n".join(lines) + "\n"
@@ -105,12 +106,13 @@ def _paper_rankings(runs: dict[str, Run], n: int) -> list[str]:
     if len(known) < 2:
         return []
     lines = []
+    joints = joint_labels(next(iter(runs.values())).summary.joint_names, n)
     for joint in range(n):
         paper = sorted(known, key=lambda c: _paper_hardware(c, n)["rms_error_deg"][joint])
         here = sorted(known, key=lambda c: runs[c].summary.rms_error_deg[joint])
         holds = paper == here
         lines.append(
-            f"- Joint {joint + 1}, the paper's hardware order "
+            f"- {joints[joint]}, the paper's hardware order "
             f"({' < '.join(controller_label(c) for c in paper)}): "
             f"**{'holds' if holds else 'does not hold'}** here"
             + ("." if holds else f" ({' < '.join(controller_label(c) for c in here)})."))
@@ -135,7 +137,7 @@ def _beside(comparison: Comparison, reference: Comparison) -> list[str]:
             parts = [significant(run.summary.rms_error_deg[i], TABLE_DIGITS),
                      significant(ref.summary.rms_error_deg[i], TABLE_DIGITS) if ref else "-"]
             if paper_shown:
-                parts.append(significant(figures[i], TABLE_DIGITS) if figures else "-")
+                parts.append(f"{figures[i]:.4f}" if figures else "-")
             cells.append(" / ".join(parts))
         lines.append(f"| {controller_label(controller)} | {' | '.join(cells)} |")
     return lines
