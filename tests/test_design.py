@@ -95,3 +95,59 @@ def test_the_shipped_published_arms_gains_are_the_designs(name):
         np.testing.assert_allclose(getattr(proposed, field), getattr(shipped, field),
                                    rtol=2e-3, err_msg=field)
     assert all(math.isfinite(v) for v in proposed.beta)
+
+
+def test_the_torque_budget_is_the_largest_inertia_over_the_trajectory_not_its_start(tmp_path):
+    """On the paper's arm started at q2 = 90 deg (where |M_12| is its least) with a
+    trajectory through q2 = 0: the budget is the maximum over the path, above the start's."""
+    from satrise_drake.assembly.torque_budget import configuration_range, torque_budget
+
+    scenario = apply_overrides(load_scenario("paper-experiment"), {
+        "initial_position_deg": [0.0, 90.0], "trajectory": {
+            "home_deg": [0.0, 90.0], "offset_deg": [0.0, 0.0], "amplitude_deg": [10.0, 90.0],
+            "frequency_rad_s": [1.0, 1.0], "ramp_per_s3": [1.0, 1.0]}})
+    span = configuration_range(scenario)
+    budget = torque_budget(scenario, span.points)
+    plant = scenario.load_arm(controller=True)
+    context = plant.CreateDefaultContext()
+    masses = []
+    for q in span.points:
+        plant.SetPositions(context, q)
+        masses.append(np.abs(plant.CalcMassMatrix(context)))
+    np.testing.assert_allclose(budget.mass_abs_max, np.max(masses, axis=0), rtol=1e-12)
+    assert np.any(budget.mass_abs_max > masses[0] * (1 + 1e-3))  # the start is not the worst
+
+
+def test_beta_is_24s_least_value_over_gamma1_times_the_factor():
+    """beta gamma1 > zeta_Nd1 + zeta_Nd2 / alpha3 (24), with BETA_FACTOR over it: beta is that
+    sum divided by gamma1 (to the gains' four significant digits)."""
+    from satrise_drake.runs.design import BETA_FACTOR
+
+    result = design(load_scenario("paper-experiment"), DesignSettings(margin_points=0))
+    g = result.gains
+    need = result.nd.zeta_nd1 + result.nd.zeta_nd2 / np.asarray(g.alpha3)
+    np.testing.assert_allclose(np.asarray(g.beta) * np.asarray(g.gamma1), BETA_FACTOR * need,
+                               rtol=2e-3)
+
+
+def test_a_sampled_loops_delay_comes_off_each_joints_phase_margin(tmp_path):
+    """Designed for a 1 kHz loop, each joint's linear loop (its viscous pole included) with
+    1.5 periods of delay, L(j w) exp(-j w 1.5 T), has the margin the design reports
+    (python-control on its frequency response), and the design names a joint below the margin
+    asked; the same loop without the delay has more."""
+    control = require("control")
+    scenario = apply_overrides(load_scenario("paper-experiment"), {"control_period_s": 0.001})
+    result = design(scenario, DesignSettings(margin_points=0))
+    omega = np.geomspace(0.1, 3000.0, 20000)
+    for joint in result.joints:
+        values = return_ratio(1j * omega, joint.alpha1, joint.alpha2, joint.alpha3,
+                              joint.gamma1, joint.gamma2, joint.damping_rad_s)
+        delayed = control.frd(values * np.exp(-1j * omega * 1.5e-3), omega)
+        _, pm, _, _, wc, _ = control.stability_margins(delayed, returnall=False, method="frd")
+        assert pm == pytest.approx(joint.phase_margin_deg, abs=0.3)
+        assert wc == pytest.approx(joint.crossover_rad_s, rel=1e-2)
+        if joint.phase_margin_deg < 25.0 - 0.5:
+            assert any(f"phase margin is {joint.phase_margin_deg:.3g} deg" in line
+                       for line in result.unmet)
+        undelayed = control.frd(values, omega)
+        assert control.stability_margins(undelayed, method="frd")[1] > pm + 1.0

@@ -63,6 +63,12 @@ def run(args) -> int:
     print(json.dumps(result.summary.to_dict(), indent=2))
     for line in result.summary.model_notes:
         info(f"model: {line}")
+    held = [f"{name} ({100 * share:.3g} %)" for name, share in
+            zip(result.summary.joint_names, result.summary.saturated_fraction) if share > 0.05]
+    if held:
+        info(f"at the law's bound gamma1 for more than 5 % of the steady state: "
+             f"{', '.join(held)} (a loop held there does not track by feedback; "
+             "satrise-drake design proposes gains from the arm)")
     if html:
         write_html(result, scenario, html, args.fps, args.quiet)
     if not args.quiet:

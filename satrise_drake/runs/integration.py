@@ -132,9 +132,12 @@ def check_integrable(scenario: Scenario, plant=None) -> Stiffness:
     return stiffness
 
 
-def choose_integration(scenario: Scenario, plant=None) -> tuple[SimulationConfig, Integration]:
+def choose_integration(scenario: Scenario, plant=None, *,
+                       loop: str | None = None) -> tuple[SimulationConfig, Integration]:
     """The simulation settings a run of ``scenario`` uses (see the module docstring) and
-    what they are.
+    what they are; ``loop`` ("witness" or "sampled", ``STIFF_SCHEMES``): the kind of loop,
+    by default the scenario's (a robot behind driver messages, its torque held between
+    commands, is "sampled").
 
     Raises:
         ValueError: one line, for a stiff arm with ``simulation.stiffness: as-given``, or
@@ -143,7 +146,7 @@ def choose_integration(scenario: Scenario, plant=None) -> tuple[SimulationConfig
     config = scenario.simulation
     scheme = config.simulator.integration_scheme
     bound = EXPLICIT_BOUNDS.get(scheme)
-    loop = "sampled" if scenario.control_period_s > 0 else "witness"
+    loop = loop or ("sampled" if scenario.control_period_s > 0 else "witness")
     stiffness = check_integrable(scenario, plant)
     if bound is None:  # an implicit scheme: stable on any damping
         return config, Integration(scheme, "scenario", "the scenario's scheme",

@@ -27,6 +27,7 @@ from satrise_drake.assembly.driver_messages import (
 from satrise_drake.assembly.experiment import attach_payload, set_initial_state, set_payload
 from satrise_drake.assembly.robot import Robot, build_robot
 from satrise_drake.assembly.scenario import Scenario
+from satrise_drake.runs.integration import choose_integration
 from satrise_drake.runs.realtime import collector_paused, wait_until
 from satrise_drake.runs.simulate import configure_simulator
 
@@ -62,10 +63,13 @@ class RobotReport:
 
 
 def robot_simulator(robot: Robot, scenario: Scenario) -> tuple[Simulator, list]:
-    """A Simulator of ``robot`` set up as ``simulate``'s (``configure_simulator``), the arm at
-    the scenario's initial state (a payload from the start attached), and the ports a status
-    is read from: ``measured_state``, ``commanded_torque``, ``applied_torque``."""
-    simulator = configure_simulator(Simulator(robot.diagram), scenario.simulation)
+    """A Simulator of ``robot`` set up as ``simulate``'s (``configure_simulator``; an implicit
+    scheme for an arm too stiff for the scenario's, as a sampled loop's,
+    ``runs.integration.choose_integration``), the arm at the scenario's initial state (a
+    payload from the start attached), and the ports a status is read from:
+    ``measured_state``, ``commanded_torque``, ``applied_torque``."""
+    config, _ = choose_integration(scenario, robot.plant, loop="sampled")
+    simulator = configure_simulator(Simulator(robot.diagram), config)
     context = simulator.get_mutable_context()
     set_initial_state(robot.plant, context, scenario)
     set_payload(robot.plant, context, scenario)
