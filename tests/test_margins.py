@@ -249,7 +249,7 @@ def test_margins_of_the_hardware_loop(tmp_path, capsys):
     lost = joint2["continuous_phase_margin_deg"] - joint2["phase_margin_deg"]["median"]
     assert 1.0 < joint2["delay_phase_deg"] < 5.0
     assert lost == pytest.approx(joint2["delay_phase_deg"], abs=0.5)
-    assert f"costs {joint2['delay_phase_deg']:.1f} deg" in printed
+    assert f"costs {joint2['delay_phase_deg']:.3g} deg" in printed
     assert 0.5e-3 < joint2["delay_ms"] * 1e-3 < 3e-3  # more than the hold's T/2, < 3 T
     for name in ("margins.md", "bode.png", "nyquist.png"):
         assert (out / name).stat().st_size > 1000
@@ -263,7 +263,7 @@ def test_margins_runs_for_the_baselines(tmp_path, controller):
     assert run_cli(["margins", "--controller", controller, "--points", "2", "--out", str(out),
                     "--quiet"]) == 0
     summary = json.loads((out / "margins.json").read_text())["summary"]
-    assert [row["channel"] for row in summary] == ["joint 1", "joint 2"]
+    assert [row["channel"] for row in summary] == ["joint1", "joint2"]  # the model's names
     assert all(math.isfinite(row["crossover_rad_s"]["median"]) for row in summary)
 
 
@@ -289,7 +289,7 @@ def test_margins_of_a_users_three_link_arm(tmp_path):
     assert run_cli(["margins", "--scenario", str(scenario), "--points", "2", "--out", str(out),
                     "--quiet"]) == 0
     summary = json.loads((out / "margins.json").read_text())["summary"]
-    assert [row["channel"] for row in summary] == ["joint 1", "joint 2", "joint 3"]
+    assert [row["channel"] for row in summary] == ["j0", "j1", "j2"]  # the model's names
     # With M_hat = M the joints decouple to first order: each joint's crossover is near the
     # frictionless hand formula's for its gains (within the coupling and the friction).
     for row in summary:

@@ -9,7 +9,7 @@ import shutil
 import sys
 
 import pytest
-from helpers import chain_urdf, forbid_work, require, run_cli
+from helpers import chain_urdf, forbid_work, paper_gains, require, run_cli
 
 from satrise_drake import FrictionParams, JointFriction, SaturatedRiseController
 from satrise_drake.systems import SaturatedRiseGains
@@ -218,7 +218,7 @@ def test_studies_whose_runs_all_fail_write_their_table_and_exit_1(tmp_path, caps
     assert any(name.startswith("runs.") for name in os.listdir(tmp_path / "sw"))
 
     # The literal law (raw coordinates, no bounds) escapes in finite time from any offset.
-    literal = scenario_file(tmp_path, "controllers:\n  saturated-rise:\n    projection:\n"
+    literal = scenario_file(tmp_path, paper_gains() + "    projection:\n"
                                       "      coordinates: raw\n", "literal.yaml")
     code = run_cli(["region", "--controller", "saturated-rise", "--scenario", literal,
                     "--points", "2", "--duration", "0.2", "--steady-from", "0.1",
@@ -229,8 +229,9 @@ def test_studies_whose_runs_all_fail_write_their_table_and_exit_1(tmp_path, caps
 
     # A trajectory so fast that the adaptive law's feedforward alone exceeds the torque
     # limits: every trial's controller refuses to be built (on the workers).
-    heavy = scenario_file(tmp_path, "trajectory: {frequency_rad_s: [50.0, 50.0], "
-                                    "ramp_per_s3: [100.0, 100.0]}\n", "fast.yaml")
+    heavy = scenario_file(tmp_path, "trajectory: {offset_deg: [45, 45], amplitude_deg: "
+                                    "[60, 60], frequency_rad_s: [50.0, 50.0], "
+                                    "ramp_per_s3: [100.0, 100.0]}\n" + paper_gains(), "fast.yaml")
     code = run_cli(["tune", "--controller", "adaptive-bounded", "--scenario", heavy,
                     "--trials", "2", "--duration", "0.2", "--steady-from", "0.1", "--workers",
                     "1", "--out", str(tmp_path / "tn"), "--quiet"])

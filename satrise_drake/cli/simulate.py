@@ -65,7 +65,7 @@ def run(args) -> int:
         info(f"model: {line}")
     held = [f"{name} ({100 * share:.3g} %)" for name, share in
             zip(result.summary.joint_names, result.summary.saturated_fraction) if share > 0.05]
-    if held:
+    if held and not args.quiet:
         info(f"at the law's bound gamma1 for more than 5 % of the steady state: "
              f"{', '.join(held)} (a loop held there does not track by feedback; "
              "satrise-drake design proposes gains from the arm)")
