@@ -362,8 +362,8 @@ def _moved(raw: dict) -> None:
                              f"'controllers: {{{name}: ...}}'")
         if key in _MOVED:
             raise ValueError(f"scenario field {key!r} is now {_MOVED[key]}")
-    base = (raw.get("model_options") or {}).get("base") if isinstance(
-        raw.get("model_options"), dict) else None
+    options = raw.get("model_options")
+    base = options.get("base") if isinstance(options, dict) else None
     if isinstance(base, dict) and ({"xyz_m", "rpy_deg"} & set(base)):
         raise ValueError("scenario fields 'model_options.base.xyz_m' and 'rpy_deg' are now "
                          "'model_options.base.pose', Drake's schema Transform: {translation: "

@@ -13,7 +13,7 @@
    (less the phase of a sampled loop's delay, 1.5 periods) whose ``alpha3`` and ``gamma2``
    meet (24), or a bandwidth per joint.
 3. ``beta`` from (24), ``beta gamma1 > zeta_Nd1 + zeta_Nd2 / alpha3``, with the bounds (18)
-   taken along the desired trajectory from the model and its friction
+   taken along the desired trajectory from the model, its joint damping and its friction
    (``assembly.disturbance_bounds``), times ``BETA_FACTOR``.
 4. Checks: the sufficient conditions (24) (``check_gain_conditions``; the last one,
    ``4 lambda gamma_b > rho^2(||w(0)||)``, needs ``rho``, which is not known in closed form, so
@@ -186,6 +186,12 @@ def design(scenario: Scenario, settings: DesignSettings | None = None, *,
         # what its trajectory asks is raised to that, and the others share the rest.
         gamma1 = propose_gamma1(budget, limits, reserve=settings.torque_reserve, fixed=fixed,
                                 names=names)
+        if np.any(gamma1 <= 0):  # the joints fixed so far leave the others nothing
+            _check_room(np.maximum(gamma1, floors), budget, limits, settings.torque_reserve,
+                        floors, names, s)
+            raise ValueError("the torque limits leave the joints no gamma1 after the ones "
+                             "their trajectory or their loop speed fixes; slow the trajectory "
+                             "or raise the limits")
         joints = [_design_joint(names[i], float(g1), settings, delay, float(poles[i]),
                                 float(floors[i]),
                                 settings.bandwidth_rad_s[i] if settings.bandwidth_rad_s else None)
