@@ -31,7 +31,6 @@ import re
 import sys
 from dataclasses import dataclass, field
 from importlib import resources
-from xml.parsers import expat
 
 import numpy as np
 from pydrake.common.eigen_geometry import AngleAxis
@@ -43,7 +42,11 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.multibody.tree import BodyIndex, WeldJoint
 from pydrake.systems.framework import DiagramBuilder
 
-from satrise_drake.assembly.description import DescriptionFacts, read_description
+from satrise_drake.assembly.description import (
+    DescriptionFacts,
+    description_text,
+    read_description,
+)
 from satrise_drake.systems.per_joint import describe
 
 # The description formats Drake parses, by file ending.
@@ -241,79 +244,6 @@ def description_format(path: str) -> str:
     return kind
 
 
-# ----- the description's text, for Drake's string parser -------------------------------
-
-
-def _spans(data: bytes, tags: tuple[str, ...]) -> list[tuple[int, int]] | None:
-    """The byte spans of the elements named ``tags`` in ``data`` (outermost only), or None
-    where expat cannot read it (Drake then names the problem). Read without namespace
-    processing, as Drake reads it."""
-    spans, open_at, depth = [], [], [0]
-    parser = expat.ParserCreate()
-
-    def start(tag, attributes):
-        if tag in tags:
-            if depth[0] == 0:
-                begin = parser.CurrentByteIndex
-                close = data.index(b">", begin)  # the start tag's end
-                # An empty element (<tag .../>) ends with its start tag.
-                open_at.append((begin, close + 1 if data[close - 1:close] == b"/" else None))
-            depth[0] += 1
-
-    def end(tag):
-        if tag in tags:
-            depth[0] -= 1
-            if depth[0] == 0:
-                begin, stop = open_at.pop()
-                if stop is None:  # at "</tag>"
-                    stop = data.index(b">", parser.CurrentByteIndex) + 1
-                spans.append((begin, stop))
-
-    parser.StartElementHandler, parser.EndElementHandler = start, end
-    try:
-        parser.Parse(data, True)
-    except expat.ExpatError:
-        return None
-    return spans
-
-
-_URDF_REFERENCE = re.compile(rb"""(\bfilename\s*=\s*)(["'])(.*?)\2""", re.DOTALL)
-_SDF_REFERENCE = re.compile(rb"(<uri>\s*)(.*?)(\s*</uri>)", re.DOTALL)
-
-
-def _description_text(path: str, kind: str, drop: tuple[str, ...]) -> str | None:
-    """The text of the description at ``path`` without its ``drop`` elements, its relative
-    file references made absolute (a string has no folder of its own), everything else as
-    written; None where nothing is dropped (the file itself is parsed) or expat cannot
-    read it."""
-    with open(path, "rb") as stream:
-        data = stream.read()
-    spans = _spans(data, drop)
-    if not spans:
-        return None
-    kept, position = [], 0
-    for begin, stop in spans:
-        kept.append(data[position:begin])
-        position = stop
-    kept.append(data[position:])
-    text = b"".join(kept)
-    folder = os.path.dirname(path).encode()
-
-    def absolute(reference: bytes) -> bytes:
-        # Drake's string parser takes a file only as an absolute file:// URI.
-        if b"://" in reference:
-            return reference
-        return b"file://" + os.path.normpath(os.path.join(folder, reference))
-
-    if kind == "urdf":
-        text = _URDF_REFERENCE.sub(lambda m: m.group(1) + m.group(2) + absolute(m.group(3))
-                                   + m.group(2), text)
-    elif kind == "sdf":
-        text = _SDF_REFERENCE.sub(lambda m: m.group(1) + absolute(m.group(2).strip())
-                                  + m.group(3), text)
-    return text.decode("utf-8", errors="replace")
-
-
 # ----- Drake's messages ------------------------------------------------------------------
 
 
@@ -494,7 +424,7 @@ def _parse(plant, path: str, kind: str, options: ModelOptions, scope: str,
            drop: tuple[str, ...]) -> list:
     parser = _parser(plant, path, options, scope)
     try:
-        text = _description_text(path, kind, drop) if drop else None
+        text = description_text(path, kind, drop) if drop else None
         if text is None:
             return parser.AddModels(path)
         return parser.AddModelsFromString(text, kind)

@@ -1,4 +1,5 @@
-"""What a robot description says that Drake's parsed plant does not keep.
+"""What a robot description says that Drake's parsed plant does not keep, and its text
+for Drake's string parser.
 
 Drake's URDF parser keeps a joint's ``<limit effort>`` only on the actuator of the joint's
 ``<transmission>`` (a joint without one gets no actuator), and it warns about, then drops, a
@@ -8,11 +9,19 @@ reads those few elements back, so the loader can give a joint without a transmis
 effort limit and say per joint what Drake left out (``assembly.arm``). It reads the file as
 Drake does, with no namespace processing, so ``drake:`` attributes without an ``xmlns``
 declaration (which Drake accepts) are plain attribute names here too.
+
+``description_text`` gives Drake's string parser the file's text without some of its
+elements (collision elements a scene graph must not see: Drake processes a collision mesh
+the moment it is registered, and cannot take STL or DAE ones; a mimic Drake refuses in a
+continuous plant), cut by their byte spans, its relative file references made absolute,
+everything else as written.
 """
 
 from __future__ import annotations
 
 import math
+import os
+import re
 from dataclasses import dataclass, field
 from xml.parsers import expat
 
@@ -125,3 +134,73 @@ def read_description(path: str) -> DescriptionFacts:
     except (expat.ExpatError, OSError):
         return DescriptionFacts()
     return reader.facts
+
+
+def _spans(data: bytes, tags: tuple[str, ...]) -> list[tuple[int, int]] | None:
+    """The byte spans of the elements named ``tags`` in ``data`` (outermost only), or None
+    where expat cannot read it (Drake then names the problem). Read without namespace
+    processing, as Drake reads it."""
+    spans, open_at, depth = [], [], [0]
+    parser = expat.ParserCreate()
+
+    def start(tag, attributes):
+        if tag in tags:
+            if depth[0] == 0:
+                begin = parser.CurrentByteIndex
+                close = data.index(b">", begin)  # the start tag's end
+                # An empty element (<tag .../>) ends with its start tag.
+                open_at.append((begin, close + 1 if data[close - 1:close] == b"/" else None))
+            depth[0] += 1
+
+    def end(tag):
+        if tag in tags:
+            depth[0] -= 1
+            if depth[0] == 0:
+                begin, stop = open_at.pop()
+                if stop is None:  # at "</tag>"
+                    stop = data.index(b">", parser.CurrentByteIndex) + 1
+                spans.append((begin, stop))
+
+    parser.StartElementHandler, parser.EndElementHandler = start, end
+    try:
+        parser.Parse(data, True)
+    except expat.ExpatError:
+        return None
+    return spans
+
+
+_URDF_REFERENCE = re.compile(rb"""(\bfilename\s*=\s*)(["'])(.*?)\2""", re.DOTALL)
+_SDF_REFERENCE = re.compile(rb"(<uri>\s*)(.*?)(\s*</uri>)", re.DOTALL)
+
+
+def description_text(path: str, kind: str, drop: tuple[str, ...]) -> str | None:
+    """The text of the description at ``path`` without its ``drop`` elements, its relative
+    file references made absolute (a string has no folder of its own), everything else as
+    written; None where nothing is dropped (the file itself is parsed) or expat cannot
+    read it."""
+    with open(path, "rb") as stream:
+        data = stream.read()
+    spans = _spans(data, drop)
+    if not spans:
+        return None
+    kept, position = [], 0
+    for begin, stop in spans:
+        kept.append(data[position:begin])
+        position = stop
+    kept.append(data[position:])
+    text = b"".join(kept)
+    folder = os.path.dirname(path).encode()
+
+    def absolute(reference: bytes) -> bytes:
+        # Drake's string parser takes a file only as an absolute file:// URI.
+        if b"://" in reference:
+            return reference
+        return b"file://" + os.path.normpath(os.path.join(folder, reference))
+
+    if kind == "urdf":
+        text = _URDF_REFERENCE.sub(lambda m: m.group(1) + m.group(2) + absolute(m.group(3))
+                                   + m.group(2), text)
+    elif kind == "sdf":
+        text = _SDF_REFERENCE.sub(lambda m: m.group(1) + absolute(m.group(2).strip())
+                                  + m.group(3), text)
+    return text.decode("utf-8", errors="replace")
