@@ -95,6 +95,48 @@ def test_the_robot_going_silent_stops_the_controller_with_zero_torque_sent():
     assert last_utime == robot.utimes[39] and np.all(last_torque == 0.0)
 
 
+def test_the_end_of_a_run_sends_zero_torque():
+    """A robot keeps applying the last command it got (Drake's IiwaCommandReceiver does):
+    the run's normal end answers its last status with zero torque, STOP_REPEATS times."""
+    lcm = DrakeLcm("memq://")
+    robot = ScriptedRobot(lcm, *states(300))
+    result = drive_scripted(robot, lcm, duration=0.05)
+    robot.collect()
+    samples = result.run.stats["samples"]
+    assert len(robot.commands) == samples + STOP_REPEATS
+    last_utime = robot.utimes[samples - 1]
+    assert all(utime == last_utime and np.all(torque == 0.0)
+               for utime, torque in robot.commands[-STOP_REPEATS:])
+    assert np.abs(robot.commands[-STOP_REPEATS - 1][1]).sum() > 0.0
+
+
+class GarbledRobot(ScriptedRobot):
+    """Sends bytes that are no status in place of status ``garbled``."""
+
+    def __init__(self, *args, garbled, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.garbled = garbled
+
+    def publish_next(self):
+        if self.sent == self.garbled:
+            self.lcm.Publish(CHANNELS.status, b"\x00\x01\x02")
+            self.sent += 1
+            return
+        super().publish_next()
+
+
+def test_an_unexpected_error_sends_zero_torque_and_is_a_fault_not_a_refusal():
+    lcm = DrakeLcm("memq://")
+    robot = GarbledRobot(lcm, *states(300), garbled=30)
+    with pytest.raises(RobotLost, match=r"an unexpected error after t = 0\.029 s: .*sent zero "
+                                         r"torque and stopped"):
+        drive_scripted(robot, lcm)
+    robot.collect()
+    assert len(robot.commands) == 30 + STOP_REPEATS
+    assert all(np.all(torque == 0.0) for _, torque in robot.commands[-STOP_REPEATS:])
+    assert robot.commands[-1][0] == robot.utimes[29]  # answering the last good status
+
+
 def test_a_non_finite_torque_is_never_sent():
     lcm = DrakeLcm("memq://")
     q, qdot = states(300)

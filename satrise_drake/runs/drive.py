@@ -9,10 +9,12 @@ status. Nothing here keeps time of its own: a late status is a late sample.
 
 Each sample is ``runs.sampling``'s (the law's own sampled update, on demand).
 
-Safety: a torque that is not finite is never sent (zero torque is, and the run stops);
-with no status for ``watchdog_s`` the run sends zero torque and stops (``RobotLost``); an
-interrupt sends zero torque before it ends the run. A stop's zero-torque command is sent
-``STOP_REPEATS`` times (a datagram can be lost; the robot's hold-off is the last resort).
+Safety: every end of a run sends zero torque, the same way: the run's end, the watchdog (no
+status for ``watchdog_s``: ``RobotLost``), a torque that is not finite (never sent), the
+robot's clock going back, an interrupt, and an unexpected error (``RobotLost``, naming it);
+a robot such as Drake's ``IiwaCommandReceiver`` keeps applying the last command it got, so
+the last one is zero. A stop's zero-torque command is sent ``STOP_REPEATS`` times (a
+datagram can be lost; the robot's hold-off is the last resort).
 
 Timing, per sample: the period between statuses (as received), the time from a status's
 arrival to its command being sent, the controller's own compute time, and the statuses
@@ -118,8 +120,13 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
         """Zero torque answering ``status``, ``STOP_REPEATS`` times."""
         send(status.utime, status.position, np.zeros(n), repeat=STOP_REPEATS)
 
+    t = 0.0
+
     with collector_paused():
         status = _wait_first(lcm, inbox, settings)
+        if status.position.size != n or status.velocity.size != n:
+            # Refused before any command: a command of this size is not the robot's.
+            raise ValueError(f"the robot has {status.position.size} joints, the scenario {n}")
         data, arrival, previous_arrival = inbox.data, inbox.arrived, None
         wall_start = time.perf_counter()
         try:
@@ -130,11 +137,9 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
                 try:
                     tau = sampler.torque(status)
                 except ClockWentBack as error:
-                    stop(status)
                     raise RobotLost(f"{error}; sent zero torque and stopped") from None
                 t = sampler.time_of(status)
                 if not finite(tau):
-                    stop(status)
                     raise RobotLost(f"the controller's torque went non-finite at t = {t:.3f} s; "
                                     "sent zero torque and stopped")
                 send(status.utime, status.position, tau)
@@ -149,12 +154,15 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
                 if t >= duration - 0.5 * period or sampler.full:
                     break
                 previous_arrival = arrival
-                data = _wait_next(lcm, inbox, watchdog, t, period, stop, status)
+                data = _wait_next(lcm, inbox, watchdog, t, period)
                 arrival, status = inbox.arrived, decode_status(data)
-        except KeyboardInterrupt:
-            stop(status)
+        except (RobotLost, KeyboardInterrupt):
             raise
+        except Exception as error:
+            raise RobotLost(f"an unexpected error after t = {t:.3f} s: {type(error).__name__}: "
+                            f"{str(error)[:200]}; sent zero torque and stopped") from error
         finally:
+            stop(status)  # every end: the robot keeps applying the last command it got
             record = None  # the log file is closed with its LCM
     wall = time.perf_counter() - wall_start
     k = sampler.k
@@ -172,10 +180,9 @@ def _wait_first(lcm, inbox: Inbox, settings: DriveSettings):
     return decode_status(inbox.take())
 
 
-def _wait_next(lcm, inbox: Inbox, watchdog: float, t: float, period: float, stop,
-               status) -> bytes:
+def _wait_next(lcm, inbox: Inbox, watchdog: float, t: float, period: float) -> bytes:
     """The next status's bytes (the newest, if several came); past the watchdog,
-    ``stop(status)`` (zero torque) and ``RobotLost``.
+    ``RobotLost`` (the run sends zero torque as it ends).
 
     It waits in the socket (woken by the status, at most a millisecond at a time, to watch
     the clock): on the 2-core machine this was measured on (``docs/lab.md``), a controller
@@ -190,7 +197,6 @@ def _wait_next(lcm, inbox: Inbox, watchdog: float, t: float, period: float, stop
             return data
         age = time.perf_counter() - last
         if age > watchdog:
-            stop(status)
             raise RobotLost(f"no status from the robot for {age * 1e3:.1f} ms after t = "
                             f"{t:.3f} s (the watchdog is {watchdog * 1e3:g} ms, "
                             f"{watchdog / period:g} periods); sent zero torque and stopped")
