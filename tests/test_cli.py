@@ -1,4 +1,5 @@
 import json
+import math
 import os
 
 import numpy as np
@@ -73,3 +74,13 @@ def test_unwritable_output(tmp_path, capsys):
                  str(blocker / "sub"), "--quiet"])
     assert code == 2
     assert "cannot write output folder" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("value", [math.inf, -math.inf, 1e-3, 2, [1.0, math.inf], "plain",
+                                   {"a": [1, 2]}, True, None])
+def test_a_set_value_reaches_a_child_as_the_user_wrote_it(value):
+    """`drive --with-robot` passes --set to its robot child as YAML text: `.inf` stays an
+    infinity (as JSON text it was `Infinity`, a string to YAML, and refused)."""
+    from satrise_drake.cli.common import override, yaml_text
+
+    assert override(f"duration_s={yaml_text(value)}") == ("duration_s", value)

@@ -129,6 +129,13 @@ def override(text: str) -> tuple[str, object]:
     return path.strip(), parsed
 
 
+def yaml_text(value) -> str:
+    """``value`` (an ``override``'s) as YAML text that ``override`` reads back to it: an
+    infinity as ``.inf`` (JSON would write ``Infinity``, which YAML reads as a string)."""
+    text = yaml.safe_dump(value, default_flow_style=True, width=10 ** 9)
+    return text.removesuffix("\n...\n").strip()
+
+
 # ----- options ---------------------------------------------------------------------------
 
 

@@ -30,6 +30,7 @@ from satrise_drake.cli.common import (
     scenario_of,
     scenario_option,
     with_period,
+    yaml_text,
 )
 from satrise_drake.outputs.files import check_output_file, check_output_path, output_lock
 from satrise_drake.outputs.report import write_run
@@ -87,7 +88,7 @@ def robot_child(args, url: str, report: str):
                "--lcm-url", url, "--status-channel", args.status_channel, "--command-channel",
                args.command_channel, "--report", report, "--quiet"]
     for path, value in getattr(args, "set", None) or []:
-        command += ["--set", f"{path}={json.dumps(value)}"]
+        command += ["--set", f"{path}={yaml_text(value)}"]
     if args.period is not None:
         command += ["--period", repr(args.period)]
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
