@@ -208,7 +208,12 @@ def test_the_controller_killed_the_robot_applies_zero_torque_and_says_so(tmp_pat
                                   start=killed_at - 1)
         seen = len(bus.statuses)
         bus.wait_until(lambda: len(bus.statuses) >= seen + 20)
-        assert all(np.all(s.torque_measured == 0.0) for s in bus.statuses[seen:])
+        # From the tick after the one the robot names on (a status of that tick may still
+        # carry the last command, published as the line is written): zero torque.
+        since = float(re.search(r"from t = ([-\d.e+]+)", robot_err.lines[held]).group(1))
+        after = [s for s in bus.statuses[seen:] if s.utime * 1e-6 > since + 1e-3]
+        assert len(after) >= 15
+        assert all(np.all(s.torque_measured == 0.0) for s in after)
         assert stop(robot_process) == 0
         assert not any("commanded" in (line or "") for line in robot_err.lines[held + 1:])
         done = json.loads(report.read_text())
