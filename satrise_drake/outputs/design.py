@@ -3,39 +3,21 @@ and ``design.json``."""
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 from pathlib import Path
 
-import numpy as np
-
 from satrise_drake.assembly.registry import DEFAULT_CONTROLLER
-from satrise_drake.outputs.files import atomic_output_dir
+from satrise_drake.outputs.files import atomic_output_dir, plain_data
 from satrise_drake.outputs.numbers import joint_labels
-
-
-def _plain(value):
-    """Dataclasses, arrays and numpy numbers as plain data; a non-finite float as None."""
-    if dataclasses.is_dataclass(value):
-        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple, np.ndarray)):
-        return [_plain(v) for v in value]
-    if isinstance(value, (np.floating, float)):
-        return float(value) if math.isfinite(value) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    return value
 
 
 def gains_yaml(result) -> str:
     """The gains file's text: the saturated RISE gains and the baselines' fair blocks."""
     from pydrake.common.yaml import yaml_dump
 
-    document = {DEFAULT_CONTROLLER: {"gains": _plain(result.gains)}}
-    document.update({name: _plain(block) for name, block in result.fair.items()})
+    document = {DEFAULT_CONTROLLER: {"gains": plain_data(result.gains)}}
+    document.update({name: plain_data(block) for name, block in result.fair.items()})
     header = (f"# satrise-drake design --scenario {result.scenario.name}: saturated RISE gains "
               f"for a phase margin of {result.settings.phase_margin_deg:g} deg within the "
               "torque limits,\n# the baselines' from their fair rules (see design.md).\n")
@@ -46,26 +28,26 @@ def design_document(result) -> dict:
     """``design.json``: everything ``design.md`` shows, as data."""
     return {
         "scenario": result.scenario.name,
-        "settings": _plain(result.settings),
-        "gains": _plain(result.gains),
-        "joints": _plain(result.joints),
-        "torque_limits_nm": _plain(result.torque_limits_nm),
-        "torque_bound_nm": _plain(result.torque_bound_nm),
-        "mass_abs_max": _plain(result.budget.mass_abs_max),
-        "gravity_abs_max_nm": _plain(result.budget.gravity_abs_max),
+        "settings": plain_data(result.settings),
+        "gains": plain_data(result.gains),
+        "joints": plain_data(result.joints),
+        "torque_limits_nm": plain_data(result.torque_limits_nm),
+        "torque_bound_nm": plain_data(result.torque_bound_nm),
+        "mass_abs_max": plain_data(result.budget.mass_abs_max),
+        "gravity_abs_max_nm": plain_data(result.budget.gravity_abs_max),
         "joint_names": list(result.joint_names),
-        "viscous_pole_per_s": _plain(result.viscous_pole_per_s),
-        "demand_rad_s2": _plain(result.nd.demand),
-        "damping_feedforward_abs_max_nm": _plain(result.budget.damping_abs_max),
-        "saturated_at_s": _plain(result.saturated_at_s),
-        "zeta_nd1": _plain(result.nd.zeta_nd1),
-        "zeta_nd2": _plain(result.nd.zeta_nd2),
+        "viscous_pole_per_s": plain_data(result.viscous_pole_per_s),
+        "demand_rad_s2": plain_data(result.nd.demand),
+        "damping_feedforward_abs_max_nm": plain_data(result.budget.damping_abs_max),
+        "saturated_at_s": plain_data(result.saturated_at_s),
+        "zeta_nd1": plain_data(result.nd.zeta_nd1),
+        "zeta_nd2": plain_data(result.nd.zeta_nd2),
         "conditions_hold": result.conditions.all_hold if result.conditions else None,
-        "diagram_phase_margin_deg": _plain(result.diagram_phase_margin_deg),
-        "fair": _plain(result.fair),
+        "diagram_phase_margin_deg": plain_data(result.diagram_phase_margin_deg),
+        "fair": plain_data(result.fair),
         "unmet": list(result.unmet),
         "notes": list(result.notes),
-        "paper": _plain(result.paper),
+        "paper": plain_data(result.paper),
     }
 
 

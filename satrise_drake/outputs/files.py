@@ -30,9 +30,11 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import ctypes.util
+import dataclasses
 import errno
 import fcntl
 import json
+import math
 import os
 import re
 import shutil
@@ -518,6 +520,22 @@ def atomic_write_text(path: str, text: str, *, shared: bool = True) -> int:
     with atomic_file(path, shared=shared) as tmp, open(tmp, "w") as f:
         f.write(text)
     return os.path.getsize(resolved(path, "output file"))
+
+
+def plain_data(value):
+    """Dataclasses, arrays and numpy numbers as plain data for JSON; a non-finite float as
+    None (null)."""
+    if dataclasses.is_dataclass(value):
+        return {f.name: plain_data(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, dict):
+        return {str(k): plain_data(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [plain_data(v) for v in value]
+    if isinstance(value, (np.floating, float)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
 
 
 def write_json(path: str, data: dict) -> None:

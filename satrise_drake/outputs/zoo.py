@@ -3,32 +3,19 @@ the docs show), as one folder."""
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 from pathlib import Path
 
-from satrise_drake.outputs.files import atomic_output_dir
+from satrise_drake.outputs.files import atomic_output_dir, plain_data
 from satrise_drake.outputs.numbers import none_or, significant
 
 ZOO_FILES = ("zoo.json", "zoo.md")
 
 
-def _plain(value):
-    if dataclasses.is_dataclass(value):
-        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    return value
-
-
 def zoo_document(rows, *, targets: dict, machine: str = "") -> dict:
     """``zoo.json``: the figures of every row, and what they were held to."""
-    return {"targets": targets, "machine": machine, "rows": [_plain(row) for row in rows]}
+    return {"targets": targets, "machine": machine, "rows": [plain_data(row) for row in rows]}
 
 
 def _worst(figures) -> str:
