@@ -108,3 +108,53 @@ def published_robots() -> str:
             raise AssertionError(message)
         pytest.skip(message)
     return os.path.join(folder, "robots")
+
+
+# ----- the driver's messages, as a test writes and reads them (Drake's Python classes) -----
+
+
+def iiwa_status_bytes(utime, position, velocity, torque_commanded=None, torque_measured=None):
+    """An lcmt_iiwa_status as a robot sends it (Drake's message class, filled by hand: the
+    test's own oracle, independent of the package's systems)."""
+    from drake import lcmt_iiwa_status
+
+    n = len(position)
+    zeros = [0.0] * n
+    message = lcmt_iiwa_status()
+    message.utime, message.num_joints = int(utime), n
+    message.joint_position_measured = [float(v) for v in position]
+    message.joint_position_commanded = message.joint_position_ipo = zeros
+    message.joint_velocity_estimated = [float(v) for v in velocity]
+    message.joint_torque_commanded = list(torque_commanded if torque_commanded is not None
+                                          else zeros)
+    message.joint_torque_measured = list(torque_measured if torque_measured is not None
+                                         else zeros)
+    message.joint_torque_external = zeros
+    return message.encode()
+
+
+def iiwa_status_of(data):
+    from drake import lcmt_iiwa_status
+
+    return lcmt_iiwa_status.decode(data)
+
+
+def iiwa_command_of(data):
+    """``(utime, torques)`` of an lcmt_iiwa_command's bytes."""
+    import numpy as np
+    from drake import lcmt_iiwa_command
+
+    message = lcmt_iiwa_command.decode(data)
+    return int(message.utime), np.array(message.joint_torque, dtype=float)
+
+
+def iiwa_command_bytes(utime, torques, positions=None):
+    from drake import lcmt_iiwa_command
+
+    message = lcmt_iiwa_command()
+    message.utime = int(utime)
+    message.num_joints = 0 if positions is None else len(positions)
+    message.joint_position = [] if positions is None else [float(v) for v in positions]
+    message.num_torques = len(torques)
+    message.joint_torque = [float(v) for v in torques]
+    return message.encode()

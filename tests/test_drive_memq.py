@@ -10,30 +10,37 @@ import pytest
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 
-from satrise_drake.assembly.drive import build_drive_controller
-from satrise_drake.assembly.driver_messages import (
-    DriverChannels,
-    Status,
-    decode_command,
-    encode_status,
-)
-from satrise_drake.assembly.robot import build_robot
+from helpers import iiwa_command_of, iiwa_status_bytes
+from satrise_drake.assembly.driver import STOP_REPEATS
 from satrise_drake.assembly.scenario import load_scenario
-from satrise_drake.runs.drive import STOP_REPEATS, DriveSettings, RobotLost, drive
-from satrise_drake.runs.lockstep import lockstep
-from satrise_drake.runs.replay import replay
-from satrise_drake.runs.robot import advance_robot, robot_simulator
-from satrise_drake.runs.sampling import Sampler
+from satrise_drake.lab.controller_side import build_drive_controller
+from satrise_drake.lab.drive import DriveSettings, drive
+from satrise_drake.lab.lockstep import lockstep
+from satrise_drake.lab.messages import IIWA
+from satrise_drake.lab.replay import replay
+from satrise_drake.lab.robot import RobotRun
+from satrise_drake.lab.robot_side import build_robot
+from satrise_drake.lab.sampler import Sampler
 from satrise_drake.runs.simulate import simulate
 
 PERIOD = 1e-3
-CHANNELS = DriverChannels()
+STATUS, COMMAND = "IIWA_STATUS", "IIWA_COMMAND"
 
 
 def scenario(duration=0.2):
     s = load_scenario("paper-experiment-hardware")
     s.duration_s, s.steady_state_from_s = duration, 0.0
     return s
+
+
+def started_from(s, position):
+    """``s`` with its trajectory from ``position`` [rad] (what ``start="from-measured"``
+    makes of it)."""
+    import dataclasses
+
+    measured = np.degrees(position).tolist()
+    return s.replace(initial_position_deg=measured, trajectory_from_initial_position=True,
+                     trajectory=dataclasses.replace(s.trajectory, home_deg=measured))
 
 
 def states(count, n=2, amplitude=0.3):
@@ -56,13 +63,11 @@ class ScriptedRobot:
         self.limit = len(q) if silent_after is None else silent_after
         self.sent = 0
         self.commands = []
-        lcm.Subscribe(CHANNELS.command, self._on_command)
+        lcm.Subscribe(COMMAND, self._on_command)
 
     def publish_next(self):
         k = self.sent
-        zeros = np.zeros(len(self.q[k]))
-        self.lcm.Publish(CHANNELS.status, encode_status(
-            self.utimes[k], self.q[k], self.qdot[k], zeros, zeros))
+        self.lcm.Publish(STATUS, iiwa_status_bytes(self.utimes[k], self.q[k], self.qdot[k]))
         self.sent += 1
 
     def collect(self):
@@ -71,13 +76,14 @@ class ScriptedRobot:
             pass
 
     def _on_command(self, data):
-        utime, torque = decode_command(data)
+        utime, torque = iiwa_command_of(data)
         self.commands.append((utime, torque))
         if utime == self.utimes[self.sent - 1] and self.sent < self.limit:
             self.publish_next()
 
 
 def drive_scripted(robot, lcm, duration=0.2, **settings):
+    settings.setdefault("start", "from-measured")  # a scripted path, not the scenario's start
     return drive(scenario(duration), "saturated-rise",
                  DriveSettings(lcm_url="memq://", **settings), lcm=lcm,
                  on_listening=robot.publish_next)
@@ -86,8 +92,10 @@ def drive_scripted(robot, lcm, duration=0.2, **settings):
 def test_the_robot_going_silent_stops_the_controller_with_zero_torque_sent():
     lcm = DrakeLcm("memq://")
     robot = ScriptedRobot(lcm, *states(300), silent_after=40)
-    with pytest.raises(RobotLost, match=r"the watchdog is 20 ms, 20 periods\); sent zero"):
-        drive_scripted(robot, lcm)
+    result = drive_scripted(robot, lcm)
+    assert result.stop.reason == "watchdog" and result.stop.fault
+    assert "(the watchdog is 20 ms, 20 status periods)" in result.stop.detail
+    assert result.run.stats["samples"] == 40  # the record of what ran is kept
     robot.collect()
     answered = [c for c in robot.commands if np.any(c[1] != 0.0)]
     assert len(answered) == 40  # every status answered with the law's torque
@@ -119,18 +127,19 @@ class GarbledRobot(ScriptedRobot):
 
     def publish_next(self):
         if self.sent == self.garbled:
-            self.lcm.Publish(CHANNELS.status, b"\x00\x01\x02")
+            self.lcm.Publish(STATUS, b"\x00\x01\x02")
             self.sent += 1
             return
         super().publish_next()
 
 
-def test_an_unexpected_error_sends_zero_torque_and_is_a_fault_not_a_refusal():
+def test_a_garbled_status_stops_the_run_with_zero_torque_as_a_fault():
     lcm = DrakeLcm("memq://")
     robot = GarbledRobot(lcm, *states(300), garbled=30)
-    with pytest.raises(RobotLost, match=r"an unexpected error after t = 0\.029 s: .*sent zero "
-                                         r"torque and stopped"):
-        drive_scripted(robot, lcm)
+    result = drive_scripted(robot, lcm)
+    assert result.stop.reason == "refused status" and result.stop.fault
+    assert result.stop.detail.startswith("a datagram on the status channel after t = 0.029 s: "
+                                         "not an lcmt_iiwa_status (3 bytes)")
     robot.collect()
     assert len(robot.commands) == 30 + STOP_REPEATS
     assert all(np.all(torque == 0.0) for _, torque in robot.commands[-STOP_REPEATS:])
@@ -142,8 +151,9 @@ def test_a_non_finite_torque_is_never_sent():
     q, qdot = states(300)
     q[25, 1] = math.nan  # a corrupt measurement: the law's torque is NaN
     robot = ScriptedRobot(lcm, q, qdot)
-    with pytest.raises(RobotLost, match="torque went non-finite at t = 0.025 s; sent zero"):
-        drive_scripted(robot, lcm)
+    result = drive_scripted(robot, lcm)
+    assert result.stop.reason == "non-finite torque"
+    assert result.stop.detail == "the controller's torque went non-finite at t = 0.025 s"
     robot.collect()
     torques = np.array([c[1] for c in robot.commands])
     assert np.all(np.isfinite(torques))
@@ -157,8 +167,9 @@ def test_a_clock_that_goes_back_is_a_new_robot():
     utimes = [round(k * PERIOD * 1e6) for k in range(300)]
     utimes[10] = utimes[8]
     robot = ScriptedRobot(lcm, *states(300), utimes=utimes)
-    with pytest.raises(RobotLost, match=r"clock went back \(from 9000 to 8000 us"):
-        drive_scripted(robot, lcm)
+    result = drive_scripted(robot, lcm)
+    assert result.stop.reason == "clock went back"
+    assert "clock went back (from 9000 to 8000 us" in result.stop.detail
     robot.collect()
     assert np.all(robot.commands[-1][1] == 0.0)
 
@@ -167,7 +178,8 @@ def test_a_robot_of_another_joint_count_is_refused_before_any_command():
     lcm = DrakeLcm("memq://")
     q, qdot = states(10, n=3)
     robot = ScriptedRobot(lcm, q, qdot)
-    with pytest.raises(ValueError, match="the robot has 3 joints, the scenario 2"):
+    with pytest.raises(ValueError, match=r"the robot's status is a status of 3 joints \(the "
+                                         r"scenario has 2\)"):
         drive(scenario(), "saturated-rise", DriveSettings(lcm_url="memq://"), lcm=lcm,
               on_listening=robot.publish_next)
     assert robot.commands == []
@@ -179,7 +191,7 @@ def test_a_recorded_run_replays_to_the_same_commands_and_log(tmp_path):
     log_file = str(tmp_path / "run.lcmlog")
     result = drive_scripted(robot, lcm, duration=0.3, lcm_log=log_file)
     assert result.run.stats["samples"] == 301
-    again = replay(scenario(0.3), "saturated-rise", log_file)
+    again = replay(started_from(scenario(0.3), robot.q[0]), "saturated-rise", log_file)
     assert again.commands_compared == 301
     assert again.max_command_difference_nm == 0.0
     for name in ("q", "qdot", "q_desired", "u", "tau"):
@@ -205,17 +217,20 @@ def test_the_sample_on_demand_is_the_simulators_sample(controller):
     q, qdot = states(60, amplitude=0.005)
     keep = [k for k in range(60) if k != 30]  # status 30 never came
     sampler = Sampler(side, len(keep))
-    forced = [sampler.torque(Status(round(k * PERIOD * 1e6), q[k], qdot[k], np.zeros(2),
-                                    np.zeros(2))) for k in keep]
+
+    def status(k):
+        return IIWA.check_status(iiwa_status_bytes(round(k * PERIOD * 1e6), q[k], qdot[k]), 2)
+
+    forced = [sampler.torque(status(k)) for k in keep]
     assert sampler.missed == 1
 
     reference = build_drive_controller(scenario(), controller).diagram
     context = reference.CreateDefaultContext()
     simulator = Simulator(reference, context)
-    port = reference.GetInputPort("estimated_state")
+    port = reference.GetInputPort("status")
     torques = []
     for k in keep:
-        port.FixValue(context, np.concatenate([q[k], qdot[k]]))
+        port.FixValue(context, IIWA.status_value(status(k)))
         if k == 0:
             simulator.Initialize()
         simulator.AdvanceTo((k + 0.5) * PERIOD)
@@ -244,24 +259,25 @@ def test_the_robot_carries_the_scenarios_payload_from_its_time(attach_time):
     ``m [[(l1 + d)^2, d (l1 + d)], [d (l1 + d), d^2]]``, ``l1 = 0.4``)."""
     s = scenario()
     s.payload.mass_kg, s.payload.distance_m, s.payload.attach_time_s = 0.5, 0.35, attach_time
-    robot = build_robot(s, DrakeLcm("memq://"))
-    simulator, _ = robot_simulator(robot, s)
+    robot = build_robot(s)
+    run = RobotRun(robot, s)
+    simulator = run.simulator
 
     def mass_matrix():
         plant_context = robot.plant.GetMyMutableContextFromRoot(simulator.get_context().Clone())
         robot.plant.SetPositions(plant_context, [0.0, 0.0])
         return robot.plant.CalcMassMatrix(plant_context)
 
-    bare = build_robot(scenario(), DrakeLcm("memq://"))
+    bare = build_robot(scenario())
     bare_context = bare.plant.CreateDefaultContext()
     bare.plant.SetPositions(bare_context, [0.0, 0.0])
     without = bare.plant.CalcMassMatrix(bare_context)
     m, d, l1 = 0.5, 0.35, 0.4
     point_mass = m * np.array([[(l1 + d) ** 2, d * (l1 + d)], [d * (l1 + d), d ** 2]])
     simulator.Initialize()
-    advance_robot(simulator, robot, s, 0.010)
+    run.advance(0.010)
     np.testing.assert_allclose(mass_matrix() - without, point_mass if attach_time == 0 else 0.0,
                                atol=1e-12)
-    advance_robot(simulator, robot, s, 0.020)
+    run.advance(0.020)
     np.testing.assert_allclose(mass_matrix() - without, point_mass, atol=1e-12)
     assert simulator.get_context().get_time() == pytest.approx(0.020)

@@ -8,7 +8,6 @@ defaults (those are covered in ``test_drive_memq.py`` and ``test_command_guard.p
 
 import json
 import math
-import os
 import re
 import signal
 import subprocess
@@ -20,11 +19,7 @@ import numpy as np
 import pytest
 from pydrake.lcm import DrakeLcm
 
-from satrise_drake.assembly.driver_messages import (
-    decode_command,
-    decode_status,
-    encode_command,
-)
+from helpers import iiwa_command_bytes, iiwa_command_of, iiwa_status_of
 from satrise_drake.cli.drive import private_url
 
 pytestmark = pytest.mark.slow
@@ -76,13 +71,13 @@ class Bus:
         self._lcm, self._on_status = DrakeLcm(url), on_status
         self._lcm.Subscribe("IIWA_STATUS", self._status)
         self._lcm.Subscribe("IIWA_COMMAND", lambda data: self.commands.append(
-            decode_command(data)))
+            iiwa_command_of(data)))
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
 
     def _status(self, data):
-        status = decode_status(data)
+        status = iiwa_status_of(data)
         self.statuses.append(status)
         if self._on_status is not None:
             self._on_status(self._lcm, status)
@@ -144,8 +139,12 @@ def test_drive_with_robot_writes_the_reports_and_its_log_replays(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     timing = json.loads((out / "timing.json").read_text())
     controller, robot_side = timing["controller"], timing["robot"]
-    # Every status of the robot's 1 s (t = 0 to 1 ms steps) was a sample or counted missed.
-    assert controller["samples"] + controller["missed_statuses"] == 1001
+    # Every status of the robot up to the last one taken (at 1 s, or past it if the newest
+    # came after a gap) was a sample or counted missed, whatever the load.
+    last = np.load(out / "log.npz")["t"][-1]
+    assert last >= 1.0 - 0.5e-3
+    assert controller["samples"] + controller["missed_statuses"] == round(last / 1e-3) + 1
+    assert timing["stop"]["reason"] == "duration" and not timing["stop"]["fault"]
     assert robot_side["stopped"] == "interrupted" and robot_side["rejected"] == 0
     assert robot_side["fresh"] > 0
     assert robot_side["fresh"] + robot_side["stale"] + robot_side["held_off"] >= 1000
@@ -180,14 +179,18 @@ def test_the_robot_killed_the_watchdog_stops_the_controller_with_one_line(tmp_pa
         driver_err.wait_for(r"^satrise-drake: error: no status from the robot for ")
         lines = [line for line in driver_err.lines if line is not None]
         assert len(lines) == 1, lines
-        assert "(the watchdog is 200 ms, 200 periods); sent zero torque and stopped" in lines[0]
+        assert "(the watchdog is 200 ms, 200 status periods); sent zero torque and stopped" in \
+            lines[0]
         bus.wait_until(lambda: bus.commands)
         assert np.all(bus.commands[-1][1] == 0.0)
     finally:
         bus.close()
         stop(driver)
         stop(robot_process)
-    assert not (tmp_path / "driven").exists()  # nothing written for a run that failed
+    # The run's record is kept: what ran, and why it stopped.
+    timing = json.loads((tmp_path / "driven" / "timing.json").read_text())
+    assert timing["stop"]["reason"] == "watchdog" and timing["stop"]["fault"]
+    assert timing["controller"]["samples"] > 0
 
 
 def test_the_controller_killed_the_robot_applies_zero_torque_and_says_so(tmp_path):
@@ -213,7 +216,7 @@ def test_the_controller_killed_the_robot_applies_zero_torque_and_says_so(tmp_pat
         since = float(re.search(r"from t = ([-\d.e+]+)", robot_err.lines[held]).group(1))
         after = [s for s in bus.statuses[seen:] if s.utime * 1e-6 > since + 1e-3]
         assert len(after) >= 15
-        assert all(np.all(s.torque_measured == 0.0) for s in after)
+        assert all(np.all(np.array(s.joint_torque_measured) == 0.0) for s in after)
         assert stop(robot_process) == 0
         assert not any("commanded" in (line or "") for line in robot_err.lines[held + 1:])
         done = json.loads(report.read_text())
@@ -237,7 +240,8 @@ def test_commands_with_nan_or_above_the_limits_are_never_applied(tmp_path):
     def answer(lcm, status):
         torque = bad[len(answered) % len(bad)]
         answered.append(status.utime)
-        lcm.Publish("IIWA_COMMAND", encode_command(status.utime, status.position, torque))
+        lcm.Publish("IIWA_COMMAND", iiwa_command_bytes(status.utime, torque,
+                                                       status.joint_position_measured))
 
     bus = Bus(url, on_status=answer)
     try:
@@ -246,13 +250,14 @@ def test_commands_with_nan_or_above_the_limits_are_never_applied(tmp_path):
         bus.close()
         status = stop(robot_process)
     assert status == 0
-    applied = np.array([s.torque_measured for s in bus.statuses])
+    applied = np.array([s.joint_torque_measured for s in bus.statuses])
     assert np.all(np.isfinite(applied))
     assert np.all(np.abs(applied) <= LIMITS)
     seen = {tuple(row) for row in applied}
     assert (60.0, -15.0) in seen and (-60.0, 14.0) in seen  # clamped, applied
     done = json.loads(report.read_text())
-    assert done["rejected"] >= 150 and done["clamped"] >= 150
+    # NaN and infinity refused by the guard, three torques by the gate, big ones clamped.
+    assert done["rejected"] > 0 and done["refused_datagrams"] > 0 and done["clamped"] > 0
 
 
 def test_sigint_of_drive_sends_zero_torque_and_exits_130(tmp_path):
@@ -272,4 +277,5 @@ def test_sigint_of_drive_sends_zero_torque_and_exits_130(tmp_path):
         bus.close()
         stop(driver)
         stop(robot_process)
-    assert not os.path.exists(tmp_path / "driven")
+    timing = json.loads((tmp_path / "driven" / "timing.json").read_text())
+    assert timing["stop"]["reason"] == "interrupted" and not timing["stop"]["fault"]

@@ -1,5 +1,5 @@
-"""The layers import one way: systems, assembly, runs, then outputs and studies, then the
-command line (docs/contributing.md, "Layout, in detail"); the benchmark may use them all."""
+"""The layers import one way: systems, assembly, runs, then the lab, outputs and studies,
+then the command line (docs/contributing.md, "Layout, in detail"); the benchmark may use them all."""
 
 import ast
 import pathlib
@@ -12,6 +12,7 @@ ALLOWED = {
     "systems": {"systems"},
     "assembly": {"systems", "assembly"},
     "runs": {"systems", "assembly", "runs"},
+    "lab": {"systems", "assembly", "runs", "lab"},
     "outputs": {"systems", "assembly", "runs", "outputs"},
     "studies": {"systems", "assembly", "runs", "outputs", "studies"},
 }

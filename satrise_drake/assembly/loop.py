@@ -190,7 +190,7 @@ def add_tracking_loop(
     if break_at == "torque":
         builder.ExportOutput(plant_torque, "loop_output")
         plant_torque = _loop_input(builder, n)
-    builder.Connect(_to_actuation(builder, plant, plant_torque), plant.get_actuation_input_port())
+    builder.Connect(to_actuation(builder, plant, plant_torque), plant.get_actuation_input_port())
 
     add_applied_forces(builder, plant, friction, disturbance)
 
@@ -229,17 +229,19 @@ def add_sensor_chain(builder: DiagramBuilder, state, sensors):
     return measured
 
 
-def add_applied_forces(builder: DiagramBuilder, plant, friction=None, disturbance=None) -> None:
-    """Adds ``friction`` (a ``JointFriction`` fed the plant's true state) and ``disturbance``
-    (a source with a ``generalized_force`` output), either None, and connects their sum
-    (Drake's ``Adder`` when both) to the plant's applied generalized force. The same forces
-    act on the simulated loop's arm and on the robot behind driver messages
-    (``assembly.robot``)."""
+def add_applied_forces(builder: DiagramBuilder, plant, friction=None, disturbance=None,
+                       limits=None) -> None:
+    """Adds ``friction`` (a ``JointFriction`` fed the plant's true state), ``disturbance``
+    (a source with a ``generalized_force`` output) and ``limits`` (a ``JointLimits`` fed the
+    true state), each may be None, and connects their sum (Drake's ``Adder`` when several)
+    to the plant's applied generalized force. The same forces act on the simulated loop's arm
+    and on the robot behind driver messages (``lab.robot_side``, which adds the limits)."""
     forces = []
-    if friction is not None:
-        builder.AddSystem(friction)
-        builder.Connect(plant.get_state_output_port(), friction.get_state_input_port())
-        forces.append(friction.get_generalized_force_output_port())
+    for system in (friction, limits):
+        if system is not None:
+            builder.AddSystem(system)
+            builder.Connect(plant.get_state_output_port(), system.get_state_input_port())
+            forces.append(system.get_generalized_force_output_port())
     if disturbance is not None:
         builder.AddSystem(disturbance)
         forces.append(disturbance.GetOutputPort("generalized_force"))
@@ -263,7 +265,7 @@ def add_torque_path(builder: DiagramBuilder, control, estimated_state, controlle
     ``inertia_scale``, at the ``estimated_state`` port's ``q``; with ``damping_feedforward``
     also ``+ D_hat q_d'``, the joint damping of ``controller_plant`` on the ``desired_state``
     port's velocity (Drake's ``MatrixGain``). The same path serves the simulated loop and a
-    controller that drives a robot (``assembly.drive``).
+    controller that drives a robot (``lab.controller_side``).
 
     Returns:
         ``(shaping, feedforward, torque)``: the ``InertiaShaping`` (or None), the
@@ -365,7 +367,7 @@ def _loop_input(builder, size: int):
     return tap.get_output_port()
 
 
-def _to_actuation(builder, plant, generalized_force_port):
+def to_actuation(builder, plant, generalized_force_port):
     """The port that carries joint torques in the plant's actuator order."""
     actuation = plant.MakeActuationMatrix()  # generalized force = B u
     n = actuation.shape[0]

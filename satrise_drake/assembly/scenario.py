@@ -23,6 +23,7 @@ import numpy as np
 from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
 from satrise_drake.assembly.arm import ModelOptions, load_arm, model_facts, models_dir
+from satrise_drake.assembly.driver import DriverConfig, check_driver
 from satrise_drake.assembly.limits import LIMITS, check_duration
 from satrise_drake.assembly.registry import (
     controller_names,
@@ -204,6 +205,8 @@ class Scenario:
     actuator_limit_scale: float = 1.0
     # Integration settings.
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
+    # The arm's driver behind LCM (``robot``, ``drive``: ``assembly.driver``).
+    driver: DriverConfig = field(default_factory=DriverConfig)
 
     def replace(self, **changes) -> "Scenario":
         return dataclasses.replace(self, **changes)
@@ -449,6 +452,7 @@ def validate_scenario(scenario: Scenario) -> "Scenario":
                          f"{LIMITS.min_period_s:g} s; got {period}")
     for name in ("controller_inertia_scale", "actuator_limit_scale"):
         _scalar(name, getattr(s, name), positive=True)
+    check_driver(s.driver, period)
     _check_effort(s, facts)
     for name in ("mass_kg", "attach_time_s"):
         _scalar(f"payload.{name}", getattr(s.payload, name))

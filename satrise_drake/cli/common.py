@@ -10,7 +10,7 @@ import sys
 
 import yaml
 
-from satrise_drake.assembly.driver_messages import DEFAULT_LCM_URL, DriverChannels
+from satrise_drake.assembly.driver import DEFAULT_LCM_URL
 from satrise_drake.assembly.limits import LIMITS, Limits
 from satrise_drake.assembly.registry import DEFAULT_CONTROLLER, controller_names
 from satrise_drake.assembly.scenario import (
@@ -23,7 +23,7 @@ from satrise_drake.assembly.scenario import (
 )
 from satrise_drake.assembly.yaml_files import yaml_value
 from satrise_drake.cli.prog import PROG
-from satrise_drake.runs.drive import DriveSettings
+from satrise_drake.lab.drive import DriveSettings
 
 
 class _TerminalBar:
@@ -213,19 +213,24 @@ def lcm_options(command) -> None:
     command.add_argument("--lcm-url", default=None, metavar="URL",
                          help=f"the LCM URL (default {DEFAULT_LCM_URL}: UDP multicast on this "
                               "machine; memq:// within one process)")
-    command.add_argument("--status-channel", default=DriverChannels.status, metavar="NAME",
-                         help=f"the status channel (default {DriverChannels.status})")
-    command.add_argument("--command-channel", default=DriverChannels.command, metavar="NAME",
-                         help=f"the command channel (default {DriverChannels.command})")
+    command.add_argument("--status-channel", default=None, metavar="NAME",
+                         help="the status channel (default the driver's: IIWA_STATUS, or "
+                              "PANDA_STATUS for driver.messages: panda)")
+    command.add_argument("--command-channel", default=None, metavar="NAME",
+                         help="the command channel (default the driver's: IIWA_COMMAND, or "
+                              "PANDA_COMMAND)")
     command.add_argument("--period", type=positive_float, default=None, metavar="S",
                          help="the control period [s] when the scenario has none (default "
                               "0.001)")
 
 
-def lcm_settings(args, url: str | None = None):
-    """``runs.drive.DriveSettings`` of the LCM options (``url`` when they give none)."""
+def lcm_settings(args, scenario: Scenario, url: str | None = None):
+    """``lab.drive.DriveSettings`` of the LCM options (``url`` when they give none; the
+    channels of ``scenario``'s driver where they give none)."""
+    status, command = scenario.driver.channels()
     return DriveSettings(lcm_url=args.lcm_url or url or DEFAULT_LCM_URL,
-                         channels=DriverChannels(args.status_channel, args.command_channel))
+                         channels=(args.status_channel or status,
+                                   args.command_channel or command))
 
 
 def with_period(args, scenario: Scenario) -> Scenario:

@@ -1,11 +1,12 @@
 """``satrise-drake drive``: a registered controller, sampled, driving a robot over Drake's
-driver messages in wall-clock time (``runs.drive``); ``--with-robot`` starts the robot side
+driver messages in wall-clock time (``lab.drive``); ``--with-robot`` starts the robot side
 as a child process for trying it on one machine."""
 
 from __future__ import annotations
 
 import collections
 import contextlib
+import dataclasses
 import json
 import os
 import random
@@ -32,12 +33,12 @@ from satrise_drake.cli.common import (
     with_period,
     yaml_text,
 )
+from satrise_drake.lab.drive import START_MODES, RobotLost, drive
+from satrise_drake.lab.lockstep import lockstep
+from satrise_drake.lab.replay import replay
 from satrise_drake.outputs.files import check_output_file, check_output_path, output_lock
 from satrise_drake.outputs.report import write_run
 from satrise_drake.outputs.timing import write_timing
-from satrise_drake.runs.drive import RobotLost, drive
-from satrise_drake.runs.lockstep import lockstep
-from satrise_drake.runs.replay import replay
 
 # How long a stopped robot child may take to write its report and exit [s].
 CHILD_EXIT_S = 30.0
@@ -53,7 +54,13 @@ def add_parser(commands):
     lcm_options(command)
     command.add_argument("--watchdog", type=positive_float, default=None, metavar="S",
                          help="stop (zero torque, exit 1) when no status came for this long "
-                              "(default 20 control periods)")
+                              "(default the driver's watchdog_periods status periods)")
+    command.add_argument("--start", choices=START_MODES, default="check",
+                         help="a robot not at the run's start pose: refuse the run (check, "
+                              "the default) or start the trajectory from the measured pose")
+    command.add_argument("--start-tolerance", type=positive_float, default=None,
+                         metavar="DEG", help="how far from the start pose a joint may be "
+                                             "(default 2 deg)")
     command.add_argument("--lcm-log", metavar="FILE", default=None,
                          help="record every status received and command sent to this LCM log")
     command.add_argument("--replay", metavar="FILE", default=None,
@@ -85,8 +92,11 @@ def robot_child(args, url: str, report: str):
     ends. Not SIGINT: a ``drive`` started in the background by a shell has SIGINT ignored,
     and so would its child."""
     command = [sys.executable, "-m", "satrise_drake.cli", "robot", "--scenario", args.scenario,
-               "--lcm-url", url, "--status-channel", args.status_channel, "--command-channel",
-               args.command_channel, "--report", report, "--quiet"]
+               "--lcm-url", url, "--report", report, "--quiet"]
+    for flag, value in (("--status-channel", args.status_channel),
+                        ("--command-channel", args.command_channel)):
+        if value:
+            command += [flag, value]
     for path, value in getattr(args, "set", None) or []:
         command += ["--set", f"{path}={yaml_text(value)}"]
     if args.period is not None:
@@ -125,8 +135,10 @@ def run(args) -> int:
     out = check_output_path(args.out)
     log_file = check_output_file(args.lcm_log, "LCM log file") if args.lcm_log else ""
     scenario = with_period(args, scenario_of(args))
-    settings = lcm_settings(args, private_url() if args.with_robot else None)
-    settings.watchdog_s, settings.lcm_log = args.watchdog, log_file
+    settings = lcm_settings(args, scenario, private_url() if args.with_robot else None)
+    settings.watchdog_s, settings.lcm_log, settings.start = args.watchdog, log_file, args.start
+    if args.start_tolerance is not None:
+        settings.start_tolerance_deg = args.start_tolerance
     robot = None
     with output_lock(out), tempfile.TemporaryDirectory() as scratch:
         report = os.path.join(scratch, "robot.json")
@@ -136,37 +148,55 @@ def run(args) -> int:
                 result = drive(scenario, args.controller, settings,
                                progress=None if args.quiet else ProgressBar())
             except RobotLost as lost:
-                detail = ""
-                if child is not None and child.process.poll() is not None:
-                    tail = [line for line in child.last_lines if line.strip()]
-                    detail = f" (the robot exited {child.process.returncode}" + (
-                        f": {tail[-1][:160]})" if tail else ")")
-                info(f"error: {lost}{detail}")
+                info(f"error: {lost}{child_detail(child)}")
                 return 1
         if args.with_robot and os.path.isfile(report):
             with open(report) as f:
                 robot = json.load(f)
-        write_run(result.run, out, scenario.torque_limits_nm, extra=lambda folder: write_timing(
-            folder, result.timing, robot, {"lcm_url": settings.lcm_url,
-                                           "status_channel": settings.channels.status,
-                                           "command_channel": settings.channels.command,
-                                           "lcm_log": log_file or None}))
+        stop = result.stop
+        connection = {"lcm_url": settings.lcm_url, "status_channel": settings.channels[0],
+                      "command_channel": settings.channels[1], "lcm_log": log_file or None,
+                      "driver": dataclasses.asdict(scenario.driver),
+                      "started_from_measured_pose": result.started_from_measured}
+        if result.run.stats["samples"]:
+            write_run(result.run, out, scenario.torque_limits_nm,
+                      extra=lambda folder: write_timing(folder, result.timing, robot,
+                                                        connection, stop.to_dict()))
     print(json.dumps(result.run.summary.to_dict(), indent=2))
     t = result.timing.summary()
-    if not args.quiet:
-        info(f"{t['samples']} samples; status period median {1e3 * t['status_period_s']['median']:.3f} "
-             f"ms, p99 {1e3 * t['status_period_s']['p99']:.3f} ms; status to command median "
+    if not args.quiet and t["samples"] > 1:
+        info(f"{t['samples']} samples; status period median "
+             f"{1e3 * t['status_period_s']['median']:.3f} ms, p99 "
+             f"{1e3 * t['status_period_s']['p99']:.3f} ms; status to command median "
              f"{1e3 * t['status_to_command_s']['median']:.3f} ms, p99 "
              f"{1e3 * t['status_to_command_s']['p99']:.3f} ms; {t['missed_statuses']} missed"
              + (f"; the robot applied {robot['stale']} stale commands of "
                 f"{robot['fresh'] + robot['stale']}" if robot else "") + f"; wrote {args.out}")
+    if stop.reason == "interrupted":
+        info(f"drive: {stop.detail}; sent zero torque; wrote {args.out}")
+        return 130
+    if stop.fault:
+        info(f"error: {stop.detail}; sent zero torque and stopped{child_detail(child)}; "
+             f"wrote {args.out}")
+        return 1
     return 0
+
+
+def child_detail(child) -> str:
+    """How the robot child ended, if it did (its last line), for an error's line."""
+    if child is None or child.process.poll() is None:
+        return ""
+    tail = [line for line in child.last_lines if line.strip()]
+    return f" (the robot exited {child.process.returncode}" + (
+        f": {tail[-1][:160]})" if tail else ")")
 
 
 def refuse_live_options(args, why: str) -> None:
     """One line for an option of a live run given to a run without a robot (``why``)."""
     for flag, given in (("--with-robot", args.with_robot), ("--lcm-log", args.lcm_log),
-                        ("--watchdog", args.watchdog is not None)):
+                        ("--watchdog", args.watchdog is not None),
+                        ("--start", args.start != "check"),
+                        ("--start-tolerance", args.start_tolerance is not None)):
         if given:
             raise ValueError(f"{why}: {flag} does not apply")
 
@@ -177,15 +207,15 @@ def run_replay(args) -> int:
     path = args.replay
     out = check_output_path(args.out)
     scenario = with_period(args, scenario_of(args))
-    settings = lcm_settings(args)
+    settings = lcm_settings(args, scenario)
     with output_lock(out):
         result = replay(scenario, args.controller, path, channels=settings.channels,
                         duration_s=scenario.duration_s)
         write_run(result.run, out, scenario.torque_limits_nm, extra=lambda folder: write_timing(
             folder, result.timing, None, {
                 "replayed_from": os.path.abspath(path),
-                "status_channel": settings.channels.status,
-                "command_channel": settings.channels.command,
+                "status_channel": settings.channels[0],
+                "command_channel": settings.channels[1],
                 "commands_compared": result.commands_compared,
                 "max_command_difference_nm": result.max_command_difference_nm}))
     print(json.dumps(result.run.summary.to_dict(), indent=2))

@@ -1,5 +1,5 @@
 """``satrise-drake robot``: a scenario's arm simulated in wall-clock time behind Drake's
-driver messages, standing in for a robot (``runs.robot``)."""
+driver messages, standing in for a robot (``lab.robot``)."""
 
 from __future__ import annotations
 
@@ -17,8 +17,8 @@ from satrise_drake.cli.common import (
     scenario_option,
     with_period,
 )
+from satrise_drake.lab.robot import run_robot
 from satrise_drake.outputs.files import atomic_write_text, check_output_file
-from satrise_drake.runs.robot import run_robot
 
 
 def add_parser(commands):
@@ -28,8 +28,8 @@ def add_parser(commands):
     scenario_changes(command)
     lcm_options(command)
     command.add_argument("--hold-off", type=positive_float, default=None, metavar="S",
-                         help="with no command for this long, apply zero torque (default 5 "
-                              "control periods)")
+                         help="with no command for this long, apply zero torque (default the "
+                              "driver's hold_off_periods status periods)")
     command.add_argument("--duration", type=positive_float, default=None, metavar="S",
                          help="stop after this much of the robot's time (default: run until "
                               "interrupted)")
@@ -43,27 +43,32 @@ def add_parser(commands):
 def run(args) -> int:
     report_path = check_output_file(args.report, "report file") if args.report else None
     scenario = with_period(args, scenario_of(args, window=False))
-    settings = lcm_settings(args)
+    settings = lcm_settings(args, scenario)
+    driver = scenario.driver
+    status, command = settings.channels
 
     def ready() -> None:
-        print(f"robot: ready: {scenario.num_joints} joints, status every "
-              f"{scenario.control_period_s * 1e3:g} ms on {settings.lcm_url} "
-              f"{settings.channels.status!r}, commands on {settings.channels.command!r}",
-              flush=True)
+        gravity = ("compensating gravity" if driver.gravity_compensation
+                   else "without gravity compensation")
+        print(f"robot: ready: {scenario.num_joints} joints, {driver.messages} messages, "
+              f"{gravity}, status every "
+              f"{driver.status_period_s(scenario.control_period_s) * 1e3:g} ms on "
+              f"{settings.lcm_url} {status!r}, commands on {command!r}", flush=True)
 
-    def hold(t: float, holding: bool) -> None:
-        if not args.quiet or holding:
-            print(f"robot: {'no command: applying zero torque' if holding else 'commanded'} "
-                  f"from t = {t:.3f} s", file=sys.stderr, flush=True)
+    def change(t: float, what: str) -> None:
+        if not args.quiet or what != "commanded":
+            text = ("no command: applying zero torque" if what == "zero torque" else what)
+            print(f"robot: {text} from t = {t:.3f} s", file=sys.stderr, flush=True)
 
     report = run_robot(scenario, lcm_url=settings.lcm_url, channels=settings.channels,
                        hold_off_s=args.hold_off,
                        duration_s=args.duration if args.duration else float("inf"),
-                       on_ready=ready, on_hold=hold)
+                       on_ready=ready, on_change=change)
     if report_path:
         atomic_write_text(report_path, json.dumps(report.to_dict(), indent=2) + "\n")
     info(f"robot: stopped ({report.stopped}) at t = {report.duration_s:.3f} s: "
          f"{report.fresh} fresh and {report.stale} stale commands applied, "
          f"{report.held_off} periods held off, {report.rejected} refused, "
+         f"{report.refused_datagrams} datagrams refused, "
          f"{report.clamped} clamped; real-time factor {report.real_time_factor:.3f}")
     return 0

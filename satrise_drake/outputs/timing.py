@@ -9,11 +9,14 @@ import os
 import numpy as np
 
 
-def timing_document(timing, robot: dict | None = None, settings: dict | None = None) -> dict:
-    """The figures of ``timing.json``: the controller side's (``runs.sampling.Timing.summary``,
-    times in seconds), the robot's report if there is one (its fresh and stale commands, its
-    hold-offs), and how the run was connected."""
+def timing_document(timing, robot: dict | None = None, settings: dict | None = None,
+                    stop: dict | None = None) -> dict:
+    """The figures of ``timing.json``: the controller side's (``lab.sampler.Timing.summary``,
+    times in seconds), why the run stopped (``lab.drive.Stop``), the robot's report if there
+    is one (its fresh and stale commands, its hold-offs), and how the run was connected."""
     document = {"controller": timing.summary()}
+    if stop is not None:
+        document["stop"] = stop
     if robot is not None:
         document["robot"] = robot
         samples = robot.get("fresh", 0) + robot.get("stale", 0) + robot.get("held_off", 0)
@@ -50,9 +53,9 @@ def plot_timing(timing, path: str) -> None:
 
 
 def write_timing(folder: str, timing, robot: dict | None = None,
-                 settings: dict | None = None) -> None:
+                 settings: dict | None = None, stop: dict | None = None) -> None:
     """``timing.json`` and ``timing.png`` into ``folder`` (a run's staging folder)."""
     with open(os.path.join(folder, "timing.json"), "w") as f:
-        json.dump(timing_document(timing, robot, settings), f, indent=2)
+        json.dump(timing_document(timing, robot, settings, stop), f, indent=2)
         f.write("\n")
     plot_timing(timing, os.path.join(folder, "timing.png"))

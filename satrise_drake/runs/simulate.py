@@ -228,7 +228,7 @@ def summarize(scenario: Scenario, controller: str, t: np.ndarray, arrays: dict, 
     """The ``Summary`` of a recorded run (``arrays`` by ``ARRAY_DOC``'s names, at least ``q``,
     ``qdot``, ``e1``, ``u``, ``tau``) that ended at ``end_time`` after ``wall`` seconds, and the
     failure (``failure``, or what the arrays show: a non-finite signal, an overflowed RMS).
-    A driven run (``runs.drive``) is summarised alike."""
+    A driven run (``lab.drive``) is summarised alike."""
     n = arrays["q"].shape[1]
     all_finite = failure is None and all(np.all(np.isfinite(a)) for a in arrays.values())
     if failure is None and not all_finite:

@@ -95,7 +95,7 @@ class _TrackingLaw:
             self.DeclareInitializationUnrestrictedUpdateEvent(self._InitializeSampled)
             self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._Sample)
             # The same sample on demand (``ExecuteForcedEvents``): a driver loop samples
-            # once per status it receives (``runs.drive``), without a Simulator's steps.
+            # once per status it receives (``lab.drive``), without a Simulator's steps.
             self.DeclareForcedUnrestrictedUpdateEvent(self._Sample)
             law_state_ticket = self.xd_ticket()
         self._terms = self.DeclareCacheEntry(

@@ -1,8 +1,8 @@
 """replay(scenario, controller, log) -> Replay: a driven run's LCM log (``drive
 --lcm-log``) replayed into the reports, with no robot.
 
-Each status in the log is fed, in order, through the same controller side and the same
-sampler as in the run (``runs.sampling``), which rebuilds the run's log (``u`` and the
+Each status in the log is fed, in order, through the same gate, controller side and sampler
+as in the run (``lab.sampler``), which rebuilds the run's log (``u`` and the
 desired state too, which the messages do not carry) and checks itself: the torque it
 computes for each status is compared with the command the run sent for it (the same
 ``utime``); on the same scenario, controller and gains they agree to the last bit.
@@ -19,12 +19,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from satrise_drake.assembly.drive import build_drive_controller
-from satrise_drake.assembly.driver_messages import DriverChannels, decode_command, decode_status
-from satrise_drake.assembly.lcm_log import read_events
 from satrise_drake.assembly.scenario import Scenario
+from satrise_drake.lab.controller_side import build_drive_controller
+from satrise_drake.lab.lcm_log import read_events
+from satrise_drake.lab.messages import Refused
+from satrise_drake.lab.sampler import Sampler, Timing
 from satrise_drake.runs.run import Run
-from satrise_drake.runs.sampling import Sampler, Timing
 
 
 @dataclass
@@ -38,7 +38,7 @@ class Replay:
 
 
 def replay(scenario: Scenario, controller: str, path: str, *,
-           channels: DriverChannels | None = None, duration_s: float | None = None) -> Replay:
+           channels: tuple[str, str] | None = None, duration_s: float | None = None) -> Replay:
     """Replays the LCM log at ``path`` (see the module docstring), its statuses up to
     ``duration_s`` of the robot's clock (default all).
 
@@ -46,22 +46,27 @@ def replay(scenario: Scenario, controller: str, path: str, *,
         ValueError: one line: the file is not an LCM log or holds no status on the channel,
             the scenario or controller does not match it (joint count, clock).
     """
-    channels = channels or DriverChannels()
     side = build_drive_controller(scenario, controller)
+    status_channel, command_channel = channels or side.scenario.driver.channels()
+    messages, n = side.messages, side.num_joints
     try:
         events = list(read_events(path))
     except OSError as error:
         raise ValueError(f"cannot read the LCM log {path!r}: {error.strerror}") from None
     statuses, commands = [], {}
     for event in events:
-        if event.channel == channels.status:
-            statuses.append((event.timestamp_us, decode_status(event.data)))
-        elif event.channel == channels.command:
-            command = decode_command(event.data)
-            if command is not None:
-                commands.setdefault(command[0], (event.timestamp_us, command[1]))
+        try:
+            if event.channel == status_channel:
+                statuses.append((event.timestamp_us, messages.check_status(event.data, n)))
+            elif event.channel == command_channel:
+                command = messages.check_command(event.data, n)
+                commands.setdefault(int(command.utime), (event.timestamp_us,
+                                                         np.array(command.joint_torque)))
+        except Refused:
+            continue  # the run refused it too
     if not statuses:
-        raise ValueError(f"{path}: no status on channel {channels.status!r} in this LCM log")
+        raise ValueError(f"{path}: no status of {n} joints on channel {status_channel!r} in "
+                         f"this LCM log")
     first_utime = statuses[0][1].utime
     if duration_s is not None:
         statuses = [(stamp, status) for stamp, status in statuses
@@ -85,5 +90,6 @@ def replay(scenario: Scenario, controller: str, path: str, *,
                 difference = max(difference, float(np.max(np.abs(sent[1] - tau))))
         sampler.record(status, tau)
     run = sampler.run(time.perf_counter() - start)
-    timing = Timing(periods, latency, compute, sampler.missed, side.period_s)
+    timing = Timing(periods, latency, compute, sampler.missed, side.period_s,
+                    side.status_period_s)
     return Replay(run, timing, compared, difference)

@@ -1,11 +1,14 @@
-"""The controller side's samples, one per status: shared by a driven run (``runs.drive``)
-and its replay from an LCM log (``runs.replay``), so both compute the same commands.
+"""The controller side's samples, one per status: shared by a driven run (``lab.drive``),
+its replay from an LCM log (``lab.replay``) and the lockstep run (``lab.lockstep``), so all
+compute the same commands.
 
 A sample is the law's own sampled update (the handler its periodic event calls in
 ``simulate``), run on demand as Drake's forced event (``ExecuteForcedEvents``): the same
 numbers as a Simulator advanced over the period, in about a quarter less time (no integrator
-steps). When statuses were missed (the robot's clock jumped more than one period), the law
-samples once per period of the gap on the newest measurement, as the Simulator would.
+steps). The law samples once per control period of the time since the previous status, on
+the newest measurement, as the Simulator would: once per status when the driver reports
+every control period, five times for statuses every 5 ms on a 1 ms law (expected, not
+missed); a status is *missed* when the gap is more than one status period.
 """
 
 from __future__ import annotations
@@ -15,9 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from satrise_drake.assembly.drive import DriveController
-from satrise_drake.assembly.driver_messages import Status
 from satrise_drake.assembly.registry import controller_spec
+from satrise_drake.lab.controller_side import DriveController
 from satrise_drake.runs.run import Run
 from satrise_drake.runs.simulate import summarize
 
@@ -30,68 +32,80 @@ class ClockWentBack(ValueError):
 
 
 class Sampler:
-    """Samples ``side`` (``assembly.drive``) at each status, for at most ``samples``
+    """Samples ``side`` (``lab.controller_side``) at each status, for at most ``samples``
     statuses, and keeps the log."""
 
     def __init__(self, side: DriveController, samples: int):
         self.side, self.n, self.period = side, side.num_joints, side.period_s
+        self.status_period = side.status_period_s
         diagram = self._diagram = side.diagram
+        self.messages = side.messages
         self.context = diagram.CreateDefaultContext()
-        self._estimated = diagram.GetInputPort("estimated_state")
+        self._status = diagram.GetInputPort("status")
+        self._time = (diagram.GetInputPort("command_time")
+                      if diagram.HasInputPort("command_time") else None)
+        self._command = diagram.GetOutputPort("command")
         self._torque = diagram.GetOutputPort("torque")
         self._control = diagram.GetOutputPort("control")
         self._desired = diagram.GetOutputPort("desired_state")
+        self._estimated = diagram.GetOutputPort("estimated_state")
+        self._measured = diagram.GetOutputPort("torque_measured")
         self.log = {name: np.full((samples, self.n), np.nan) for name in LOGGED}
         self.t = np.full(samples, np.nan)
         self.k = 0
         self.missed = 0
         self._start_utime = self._previous_utime = None
 
-    def time_of(self, status: Status) -> float:
-        """The status's time on the run's clock (from the first status) [s]."""
-        start = status.utime if self._start_utime is None else self._start_utime
-        return (status.utime - start) * 1e-6
+    def time_of(self, utime: int) -> float:
+        """A status's time on the run's clock (from the first status) [s]."""
+        start = utime if self._start_utime is None else self._start_utime
+        return (utime - start) * 1e-6
 
-    def torque(self, status: Status) -> list:
-        """The torque answering ``status`` (the law sampled at its time; see the module
-        docstring), not checked for finiteness.
+    def torque(self, status) -> list:
+        """The torque answering ``status`` (a checked status message, ``lab.messages``; the
+        law sampled at its time, see the module docstring), not checked for finiteness.
 
         Raises:
-            ValueError: the status has another joint count.
             ClockWentBack: the status is not newer than the one before.
         """
-        n, period, context = self.n, self.period, self.context
-        if status.position.size != n or status.velocity.size != n:
-            raise ValueError(f"the robot has {status.position.size} joints, the scenario {n}")
-        self._estimated.FixValue(context, np.concatenate([status.position, status.velocity]))
+        period, context, utime = self.period, self.context, int(status.utime)
+        self._status.FixValue(context, self.messages.status_value(status))
+        if self._time is not None:  # Drake's sender stamps int(time 1e6): this status's utime
+            self._time.FixValue(context, [(utime + 0.5) * 1e-6])
         if self._previous_utime is None:
-            self._start_utime = status.utime
+            self._start_utime = utime
             context.SetTime(0.0)
             self._diagram.ExecuteInitializationEvents(context)
             gap = 1
-        elif status.utime <= self._previous_utime:
+        elif utime <= self._previous_utime:
             raise ClockWentBack(f"the robot's clock went back (from {self._previous_utime} to "
-                                f"{status.utime} us: a restarted robot is a new run)")
+                                f"{utime} us: a restarted robot is a new run)")
         else:
-            gap = max(1, round((status.utime - self._previous_utime) * 1e-6 / period))
-            self.missed += gap - 1
-        self._previous_utime = status.utime
-        t = self.time_of(status)
+            elapsed = (utime - self._previous_utime) * 1e-6
+            gap = max(1, round(elapsed / period))
+            self.missed += max(0, round(elapsed / self.status_period) - 1)
+        self._previous_utime = utime
+        t = self.time_of(utime)
         for j in range(gap - 1, -1, -1):  # the samples of the gap, then the one at t
             context.SetTime(t - j * period)
             self._diagram.ExecuteForcedEvents(context, publish=False)
         return self._torque.Eval(context).tolist()
 
-    def record(self, status: Status, torque) -> None:
+    def command(self) -> bytes:
+        """The command of the sample just taken, as Drake's command sender makes it."""
+        return self.messages.command_bytes(self._command.EvalAbstract(self.context))
+
+    def record(self, status, torque) -> None:
         """Logs the sample just taken (after its command went out: this is not on the
         path from status to command)."""
-        k, n, log = self.k, self.n, self.log
-        desired = self._desired.Eval(self.context)
-        self.t[k] = self.time_of(status)
-        log["q"][k], log["qdot"][k] = status.position, status.velocity
+        k, n, log, context = self.k, self.n, self.log, self.context
+        desired = self._desired.Eval(context)
+        estimated = self._estimated.Eval(context)
+        self.t[k] = self.time_of(int(status.utime))
+        log["q"][k], log["qdot"][k] = estimated[:n], estimated[n:]
         log["q_desired"][k], log["qdot_desired"][k] = desired[:n], desired[n:]
-        log["u"][k], log["tau"][k] = self._control.Eval(self.context), torque
-        log["tau_applied"][k] = status.torque_measured
+        log["u"][k], log["tau"][k] = self._control.Eval(context), torque
+        log["tau_applied"][k] = self._measured.Eval(context)
         self.k = k + 1
 
     @property
@@ -123,7 +137,9 @@ class Timing:
     compute_s: np.ndarray
     # Statuses the robot published that this side never processed.
     missed: int
+    # The law's sample period and the period statuses are expected at.
     period_s: float
+    expected_status_period_s: float | None = None
 
     def summary(self) -> dict:
         def stats(values):
@@ -132,8 +148,10 @@ class Timing:
                 return {"median": None, "p99": None, "max": None}
             return {"median": float(np.median(values)), "p99": float(np.quantile(values, 0.99)),
                     "max": float(np.max(values))}
-        late = int(np.sum(self.status_to_command_s > self.period_s))
+        status_period = self.expected_status_period_s or self.period_s
+        late = int(np.sum(self.status_to_command_s > status_period))
         return {"samples": int(self.compute_s.size), "period_s": self.period_s,
+                "expected_status_period_s": status_period,
                 "status_period_s": stats(self.status_period_s),
                 "status_to_command_s": stats(self.status_to_command_s),
                 "compute_s": stats(self.compute_s), "missed_statuses": self.missed,

@@ -1,0 +1,188 @@
+"""run_robot(scenario) -> RobotReport: the robot side (``lab.robot_side``) simulated in
+wall-clock time behind its driver's messages, until its duration or an interrupt.
+
+The run is a driver's loop, not Drake's real-time pacing: at each tick ``t_k`` of the wall
+clock it publishes the status of ``t_k`` at once, takes the newest command through the gate
+(``lab.messages``: a datagram that is not a command of the robot's size is refused and
+counted), then simulates the period to ``t_{k+1}`` (the guard applying that command) and
+waits for the next tick. Drake's pacing would publish each status at the end of the step
+that reaches it, as late as that step took to compute (measured here: 6 % of the periods
+between statuses above 1.1 ms, against 1.5 % for the tick). I/O happens here, between the
+ticks, never inside a Drake event: the guard is a function of its inputs and Context.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from satrise_drake.assembly.driver import DEFAULT_LCM_URL
+from satrise_drake.assembly.experiment import attach_payload, set_initial_state, set_payload
+from satrise_drake.assembly.scenario import Scenario
+from satrise_drake.lab.messages import Inbox, Refused, drain, open_lcm
+from satrise_drake.lab.realtime import collector_paused, wait_until
+from satrise_drake.lab.robot_side import Robot, build_robot
+from satrise_drake.runs.integration import choose_integration
+from satrise_drake.runs.simulate import configure_simulator
+
+
+@dataclass
+class RobotReport:
+    """What the robot did (``robot.json``)."""
+
+    scenario: str
+    period_s: float
+    # Simulated seconds (the robot's clock) and the wall time they took.
+    duration_s: float
+    wall_time_s: float
+    real_time_factor: float
+    # Status messages published; ticks the simulation reached late (its period took longer
+    # than a period: the status went out late); datagrams on the command channel, and those
+    # the gate refused (not a command of the robot's size).
+    statuses: int
+    overruns: int
+    commands: int
+    refused_datagrams: int
+    # Per period (``lab.guard.GuardCounts``).
+    fresh: int
+    stale: int
+    held_off: int
+    rejected: int
+    clamped: int
+    # Each change of what the robot applies: (time [s], "zero torque", "commanded" or
+    # "refusing commands").
+    holds: list = field(default_factory=list)
+    # Why it stopped: "duration" or "interrupted".
+    stopped: str = "duration"
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+class RobotRun:
+    """``robot``'s Simulator, set up as ``simulate``'s (``configure_simulator``; an implicit
+    scheme for an arm too stiff for the scenario's, as a sampled loop's,
+    ``runs.integration.choose_integration``), the arm at the scenario's initial state (a
+    payload from the start attached), and what a tick does: the status, the gate, the
+    period."""
+
+    def __init__(self, robot: Robot, scenario: Scenario):
+        self.robot, self.scenario = robot, scenario
+        config, _ = choose_integration(scenario, robot.plant, loop="sampled")
+        self.simulator = configure_simulator(Simulator(robot.diagram), config)
+        self.context = self.simulator.get_mutable_context()
+        set_initial_state(robot.plant, self.context, scenario)
+        set_payload(robot.plant, self.context, scenario)
+        diagram = robot.diagram
+        self._command = diagram.GetInputPort("command")
+        self._commands = diagram.GetInputPort("commands")
+        self._status = diagram.GetOutputPort("status")
+        self._command.FixValue(self.context, robot.messages.empty_command_value())
+        self._commands.FixValue(self.context, [0.0])
+        self.accepted = self.refused = 0
+        self.last_refusal = ""
+
+    def status(self) -> bytes:
+        """The status of the Context's time, as the driver's status sender makes it."""
+        return self.robot.messages.status_bytes(self._status.EvalAbstract(self.context))
+
+    def offer(self, data: bytes) -> bool:
+        """Hands a datagram of the command channel to the receiver if it passes the gate
+        (``lab.messages``); else counts it refused (``last_refusal`` says why)."""
+        messages, n = self.robot.messages, self.robot.num_joints
+        try:
+            message = messages.check_command(data, n)
+        except Refused as refusal:
+            self.refused += 1
+            self.last_refusal = str(refusal)
+            return False
+        self._command.FixValue(self.context, messages.command_value(message))
+        self.accepted += 1
+        self._commands.FixValue(self.context, [float(self.accepted)])
+        return True
+
+    def advance(self, t: float) -> None:
+        """Advances to ``t``; a payload attached later than the start is attached on the
+        way, at its time, between steps (as ``simulate`` does)."""
+        payload, simulator = self.scenario.payload, self.simulator
+        if payload.mass_kg > 0 and self.context.get_time() < payload.attach_time_s <= t:
+            simulator.AdvanceTo(payload.attach_time_s)
+            attach_payload(self.robot.plant, self.context, self.scenario)
+        simulator.AdvanceTo(t)
+
+    def port(self, name: str) -> np.ndarray:
+        return self.robot.diagram.GetOutputPort(name).Eval(self.context)
+
+
+def run_robot(scenario: Scenario, *, lcm_url: str = DEFAULT_LCM_URL,
+              channels: tuple[str, str] | None = None, hold_off_s: float | None = None,
+              duration_s: float = math.inf,
+              on_ready: Callable[[], None] | None = None,
+              on_change: Callable[[float, str], None] | None = None) -> RobotReport:
+    """Runs ``scenario``'s robot in wall-clock time (the module docstring) for
+    ``duration_s`` of its clock, or until interrupted (SIGINT, or SIGTERM made one), its
+    ``(status, command)`` channels the driver's unless given; calls ``on_ready`` once it
+    publishes, ``on_change(t, what)`` at each change of what it applies ("zero torque",
+    "commanded", "refusing commands: <why>").
+
+    Raises:
+        ValueError: one line, for a scenario without a control period or a bad LCM URL.
+    """
+    lcm = open_lcm(lcm_url)
+    status_channel, command_channel = channels or scenario.driver.channels()
+    robot = build_robot(scenario, hold_off_s=hold_off_s)
+    period = robot.period_s
+    run = RobotRun(robot, scenario)
+    inbox = Inbox(lcm, command_channel)
+    holds = []
+    said = ["zero torque"]
+
+    def say(t: float, what: str) -> None:
+        if what != said[0]:
+            said[0] = what
+            holds.append((round(t, 6), what))
+            if on_change is not None:
+                on_change(t, what)
+
+    stopped, k, statuses, overruns = "duration", 0, 0, 0
+    with collector_paused():  # before the first status: a collection takes milliseconds
+        run.simulator.Initialize()
+        if on_ready is not None:
+            on_ready()
+        start = time.perf_counter()
+        try:
+            while True:
+                # The tick of t_k: publish its status, take the newest command, then compute
+                # the period to t_{k+1}.
+                lcm.Publish(status_channel, run.status())
+                statuses += 1
+                if (k + 1) * period > duration_s + 1e-9:
+                    break
+                drain(lcm)
+                data = inbox.take()
+                if data is not None and not run.offer(data):
+                    say(k * period, f"refusing commands: {run.last_refusal}")
+                k += 1
+                run.advance(k * period)
+                state = robot.guard_state(run.context)
+                say(k * period, "refusing commands: a torque that is not finite"
+                    if state.refusing else "zero torque" if state.holding else "commanded")
+                if wait_until(start + k * period) > 0.0:
+                    overruns += 1
+        except KeyboardInterrupt:
+            stopped = "interrupted"
+        wall = time.perf_counter() - start
+    t = run.context.get_time()
+    counts = robot.counts(run.context)
+    return RobotReport(
+        scenario=scenario.name, period_s=period, duration_s=t, wall_time_s=wall,
+        real_time_factor=t / wall if wall > 0 else math.inf,
+        statuses=statuses, overruns=overruns, commands=inbox.count,
+        refused_datagrams=run.refused,
+        fresh=counts.fresh, stale=counts.stale, held_off=counts.held_off,
+        rejected=counts.rejected, clamped=counts.clamped, holds=holds, stopped=stopped)
