@@ -268,7 +268,8 @@ def test_sigint_of_drive_sends_zero_torque_and_exits_130(tmp_path):
     try:
         bus.wait_until(lambda: len(bus.commands) >= 100)
         driver.send_signal(signal.SIGINT)
-        assert driver.wait(timeout=TIMEOUT) == 130
+        code = driver.wait(timeout=TIMEOUT)
+        assert code == 130, driver.stderr.read()
         count = len(bus.commands)
         bus.wait_until(lambda: any(np.all(c[1] == 0.0) for c in bus.commands[count - 5:]))
         last = [c for c in bus.commands if c[1].size == 2][-1]
