@@ -121,19 +121,20 @@ class RobotRun:
 
 def run_robot(scenario: Scenario, *, lcm_url: str = DEFAULT_LCM_URL,
               channels: tuple[str, str] | None = None, hold_off_s: float | None = None,
-              duration_s: float = math.inf,
+              duration_s: float = math.inf, lcm=None,
               on_ready: Callable[[], None] | None = None,
               on_change: Callable[[float, str], None] | None = None) -> RobotReport:
     """Runs ``scenario``'s robot in wall-clock time (the module docstring) for
-    ``duration_s`` of its clock, or until interrupted (SIGINT, or SIGTERM made one), its
-    ``(status, command)`` channels the driver's unless given; calls ``on_ready`` once it
+    ``duration_s`` of its clock, or until interrupted (SIGINT, or SIGTERM made one), over
+    ``lcm`` if given (a ``DrakeLcm`` shared in one process, such as ``memq://``) else
+    ``lcm_url``, its ``(status, command)`` channels the driver's unless given; calls ``on_ready`` once it
     publishes, ``on_change(t, what)`` at each change of what it applies ("zero torque",
     "commanded", "refusing commands: <why>").
 
     Raises:
         ValueError: one line, for a scenario without a control period or a bad LCM URL.
     """
-    lcm = open_lcm(lcm_url)
+    lcm = lcm if lcm is not None else open_lcm(lcm_url)
     status_channel, command_channel = channels or scenario.driver.channels()
     robot = build_robot(scenario, hold_off_s=hold_off_s)
     period = robot.period_s

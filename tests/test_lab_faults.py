@@ -1,0 +1,212 @@
+"""The lab's guarantees, each held by a test that fails when it is broken: the watchdog's
+time, the latency's start, the replay's exactness, the overrun count, the status's stamp,
+the drain, the status count after an interrupt, an unexpected error's zero torque, the safe
+start, the joint limits. In one process (``memq://``); no wall-clock time is asserted."""
+
+import math
+import struct
+
+import numpy as np
+import pytest
+from pydrake.lcm import DrakeLcm
+
+import satrise_drake.lab.drive as drive_module
+import satrise_drake.lab.robot as robot_module
+from helpers import iiwa_command_bytes, iiwa_status_of
+from satrise_drake.assembly.scenario import load_scenario
+from satrise_drake.lab.drive import DriveSettings, drive
+from satrise_drake.lab.lcm_log import SYNC, read_events
+from satrise_drake.lab.messages import Inbox, drain
+from satrise_drake.lab.replay import replay
+from satrise_drake.lab.robot import RobotRun, run_robot
+from satrise_drake.lab.robot_side import build_robot
+from satrise_drake.lab.sampler import Sampler
+from test_drive_memq import ScriptedRobot, drive_scripted, scenario, started_from, states
+
+PERIOD = 1e-3
+
+
+class FakeClock:
+    """``time.perf_counter`` advancing ``step`` per call: a loop's time counted in its
+    iterations, not the machine's."""
+
+    def __init__(self, step=1e-4):
+        self.now, self.step = 1000.0, step
+
+    def __call__(self):
+        self.now += self.step
+        return self.now
+
+
+def test_the_watchdog_fires_at_its_time_not_later(monkeypatch):
+    lcm = DrakeLcm("memq://")
+    robot = ScriptedRobot(lcm, *states(300), silent_after=40)
+    monkeypatch.setattr(drive_module.time, "perf_counter", FakeClock())
+    result = drive_scripted(robot, lcm)
+    assert result.stop.reason == "watchdog"
+    age = float(result.stop.detail.split("for ")[1].split(" ms")[0])
+    assert 20.0 < age < 21.0  # the watchdog is 20 ms: fired within one clock step past it
+
+
+def test_the_latency_runs_from_the_status_arrival_not_from_the_compute():
+    lcm = DrakeLcm("memq://")
+    robot = ScriptedRobot(lcm, *states(300))
+    timing = drive_scripted(robot, lcm, duration=0.05).timing
+    assert np.all(timing.status_to_command_s[1:] > timing.compute_s[1:])
+
+
+def _rewrite_command(path, utime, change):
+    """The LCM log at ``path`` with the command answering ``utime`` changed by ``change``."""
+    header = struct.Struct(">IqqII")
+    out = bytearray()
+    for event in read_events(path):
+        data = event.data
+        if event.channel == "IIWA_COMMAND":
+            from drake import lcmt_iiwa_command
+
+            message = lcmt_iiwa_command.decode(data)
+            if message.utime == utime and any(message.joint_torque):
+                message.joint_torque = [message.joint_torque[0] + change,
+                                        *message.joint_torque[1:]]
+                data = message.encode()
+        channel = event.channel.encode()
+        out += header.pack(SYNC, event.number, event.timestamp_us, len(channel), len(data))
+        out += channel + data
+    path.write_bytes(bytes(out))
+
+
+def test_replay_reports_any_difference_from_the_commands_sent(tmp_path):
+    lcm = DrakeLcm("memq://")
+    robot = ScriptedRobot(lcm, *states(101))
+    log_file = tmp_path / "run.lcmlog"
+    drive_scripted(robot, lcm, duration=0.1, lcm_log=str(log_file))
+    _rewrite_command(log_file, 50_000, 1e-9)
+    again = replay(started_from(scenario(0.1), robot.q[0]), "saturated-rise", str(log_file))
+    assert again.commands_compared == 101
+    assert again.max_command_difference_nm == pytest.approx(1e-9, rel=1e-3)
+
+
+def test_drain_handles_every_waiting_datagram_in_one_call():
+    lcm = DrakeLcm("memq://")
+    inbox = Inbox(lcm, "X")
+    for k in range(5):
+        lcm.Publish("X", bytes([k]))
+    assert drain(lcm) == 5
+    assert inbox.take() == bytes([4]) and inbox.count == 5 and inbox.take() is None
+
+
+def robot_scenario(duration=0.02):
+    s = load_scenario("paper-experiment-hardware").replace(initial_velocity_deg_s=[30.0, -20.0])
+    return s.with_run_window(duration, 0.0)
+
+
+class Listener:
+    """Every status the robot publishes on its ``memq://`` LCM, handled after it ran."""
+
+    def __init__(self):
+        self.lcm, self.statuses = DrakeLcm("memq://"), []
+        self.lcm.Subscribe("IIWA_STATUS", lambda data: self.statuses.append(iiwa_status_of(data)))
+
+    def collect(self):
+        while self.lcm.HandleSubscriptions(0) > 0:
+            pass
+        return self.statuses
+
+
+def test_each_status_carries_the_state_of_its_own_time():
+    """Status k is the arm at t_k (published before the period to t_{k+1} is computed)."""
+    s, listener = robot_scenario(), Listener()
+    report = run_robot(s, lcm=listener.lcm, duration_s=0.02)
+    statuses = listener.collect()
+    assert len(statuses) == report.statuses == 21
+    reference = RobotRun(build_robot(s), s)
+    reference.simulator.Initialize()
+    for k, status in enumerate(statuses):
+        reference.advance(k * PERIOD)
+        assert status.utime == int(k * PERIOD * 1e6) or status.utime == round(k * PERIOD * 1e6)
+        np.testing.assert_array_equal(status.joint_position_measured,
+                                      reference.port("measured_state")[:2])
+
+
+def test_the_overruns_are_the_ticks_reached_late(monkeypatch):
+    s = robot_scenario()
+    monkeypatch.setattr(robot_module, "wait_until", lambda deadline: 0.0)  # never late
+    assert run_robot(s, lcm_url="memq://", duration_s=0.02).overruns == 0
+    late = iter([0.0, 0.002] * 20)
+    monkeypatch.setattr(robot_module, "wait_until", lambda deadline: next(late))
+    assert run_robot(s, lcm_url="memq://", duration_s=0.02).overruns == 10
+
+
+def test_the_status_count_is_exact_after_an_interrupt(monkeypatch):
+    s, listener = robot_scenario(1.0), Listener()
+    calls = [0]
+
+    def wait_until(deadline):
+        calls[0] += 1
+        if calls[0] == 10:
+            raise KeyboardInterrupt
+        return 0.0
+
+    monkeypatch.setattr(robot_module, "wait_until", wait_until)
+    report = run_robot(s, lcm=listener.lcm)
+    assert report.stopped == "interrupted"
+    assert report.statuses == len(listener.collect()) == 10
+
+
+def test_an_unexpected_error_sends_zero_torque_and_keeps_the_record(monkeypatch):
+    lcm = DrakeLcm("memq://")
+    robot = ScriptedRobot(lcm, *states(300))
+    record = Sampler.record
+
+    def failing(self, status, torque):
+        if self.k == 5:
+            raise RuntimeError("planted")
+        record(self, status, torque)
+
+    monkeypatch.setattr(Sampler, "record", failing)
+    result = drive_scripted(robot, lcm)
+    robot.collect()
+    assert result.stop.reason == "unexpected error" and result.stop.fault
+    assert "RuntimeError: planted" in result.stop.detail
+    assert result.run.stats["samples"] == 5
+    assert all(np.all(torque == 0.0) for _, torque in robot.commands[-3:])
+
+
+def test_a_robot_away_from_the_start_is_refused_or_started_from_where_it_is():
+    q, qdot = states(300)
+    q += np.radians([10.0, -5.0])  # 10 deg off the run's start (the first is 0.3 rad sin)
+    lcm = DrakeLcm("memq://")
+    robot = ScriptedRobot(lcm, q, qdot)
+    with pytest.raises(ValueError, match=r"the robot is not where the run starts: joint joint1 "
+                                         r"at 10\.00 deg, the run's start"):
+        drive(scenario(), "saturated-rise", DriveSettings(lcm_url="memq://"), lcm=lcm,
+              on_listening=robot.publish_next)
+    robot.collect()
+    assert robot.commands == []  # not one command
+    lcm = DrakeLcm("memq://")
+    robot = ScriptedRobot(lcm, q, qdot)
+    result = drive_scripted(robot, lcm, duration=0.05)
+    assert result.started_from_measured
+    # The trajectory starts at the pose measured when the run began.
+    first = result.run.arrays["q_desired"][0]
+    assert np.all(np.abs(first - robot.q[1]) < 0.05)
+
+
+def test_the_robots_joints_stop_at_their_limits():
+    """Full torque on a joint for half a second: the arm stops at the joint's limit (within a
+    degree of penetration) where the continuous plant alone goes through it."""
+    s = load_scenario("panda").replace(control_period_s=PERIOD)
+    s.driver.gravity_compensation = True
+    robot = build_robot(s)
+    run = RobotRun(robot, s)
+    run.simulator.Initialize()
+    n = robot.num_joints
+    upper = robot.plant.GetPositionUpperLimits()
+    torque = np.zeros(n)
+    torque[0] = s.actuator_limits_nm[0]
+    for k in range(500):
+        run.offer(iiwa_command_bytes(int(k * PERIOD * 1e6), torque))
+        run.advance((k + 1) * PERIOD)
+        q = run.port("measured_state")[:n]
+        assert q[0] < upper[0] + math.radians(1.0)
+    assert q[0] > upper[0] - math.radians(1.0)  # it got there and stayed
