@@ -6,9 +6,9 @@ import math
 
 import numpy as np
 import pytest
+from helpers import iiwa_command_bytes, iiwa_status_of
 from pydrake.systems.analysis import Simulator
 
-from helpers import iiwa_command_bytes, iiwa_status_of
 from satrise_drake.assembly.scenario import load_scenario
 from satrise_drake.lab.guard import CommandGuard, GuardState, guard_step
 from satrise_drake.lab.robot import RobotRun

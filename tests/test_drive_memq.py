@@ -7,10 +7,10 @@ import math
 
 import numpy as np
 import pytest
+from helpers import iiwa_command_of, iiwa_status_bytes
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 
-from helpers import iiwa_command_of, iiwa_status_bytes
 from satrise_drake.assembly.driver import STOP_REPEATS
 from satrise_drake.assembly.scenario import load_scenario
 from satrise_drake.lab.controller_side import build_drive_controller

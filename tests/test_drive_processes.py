@@ -17,9 +17,9 @@ import time
 
 import numpy as np
 import pytest
+from helpers import iiwa_command_bytes, iiwa_command_of, iiwa_status_of
 from pydrake.lcm import DrakeLcm
 
-from helpers import iiwa_command_bytes, iiwa_command_of, iiwa_status_of
 from satrise_drake.cli.drive import private_url
 
 pytestmark = pytest.mark.slow

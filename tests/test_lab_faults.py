@@ -8,11 +8,12 @@ import struct
 
 import numpy as np
 import pytest
+from helpers import iiwa_command_bytes, iiwa_status_of
 from pydrake.lcm import DrakeLcm
+from test_drive_memq import ScriptedRobot, drive_scripted, scenario, started_from, states
 
 import satrise_drake.lab.drive as drive_module
 import satrise_drake.lab.robot as robot_module
-from helpers import iiwa_command_bytes, iiwa_status_of
 from satrise_drake.assembly.scenario import load_scenario
 from satrise_drake.lab.drive import DriveSettings, drive
 from satrise_drake.lab.lcm_log import SYNC, read_events
@@ -21,7 +22,6 @@ from satrise_drake.lab.replay import replay
 from satrise_drake.lab.robot import RobotRun, run_robot
 from satrise_drake.lab.robot_side import build_robot
 from satrise_drake.lab.sampler import Sampler
-from test_drive_memq import ScriptedRobot, drive_scripted, scenario, started_from, states
 
 PERIOD = 1e-3
 
@@ -86,13 +86,31 @@ def test_replay_reports_any_difference_from_the_commands_sent(tmp_path):
     assert again.max_command_difference_nm == pytest.approx(1e-9, rel=1e-3)
 
 
+class OneAtATime:
+    """An LCM whose ``HandleSubscriptions`` handles one datagram per call, as Drake's UDP
+    one does (its memq one hands over the whole queue at once)."""
+
+    def __init__(self, waiting):
+        self.waiting, self.handlers = list(waiting), []
+
+    def Subscribe(self, channel, handler):
+        self.handlers.append(handler)
+
+    def HandleSubscriptions(self, timeout_ms):
+        if not self.waiting:
+            return 0
+        data = self.waiting.pop(0)
+        for handler in self.handlers:
+            handler(data)
+        return 1
+
+
 def test_drain_handles_every_waiting_datagram_in_one_call():
-    lcm = DrakeLcm("memq://")
+    lcm = OneAtATime([bytes([k]) for k in range(5)])
     inbox = Inbox(lcm, "X")
-    for k in range(5):
-        lcm.Publish("X", bytes([k]))
     assert drain(lcm) == 5
     assert inbox.take() == bytes([4]) and inbox.count == 5 and inbox.take() is None
+    assert drain(DrakeLcm("memq://")) == 0
 
 
 def robot_scenario(duration=0.02):
