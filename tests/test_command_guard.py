@@ -123,7 +123,7 @@ def test_the_robot_clamps_at_the_actuators_limits_not_the_designs():
     """``actuator_limit_scale`` 0.5: the actuators deliver half the design's limits; the
     robot applies no more, and reports the command as received and the torque as applied."""
     s = load_scenario("paper-experiment-hardware").replace(actuator_limit_scale=0.5)
-    robot, run = robot_of(s)
+    _, run = robot_of(s)
     assert run.offer(iiwa_command_bytes(0, [40.0, -40.0]))
     run.advance(PERIOD)
     np.testing.assert_allclose(run.port("applied_torque"), [30.0, -7.5])  # 60 and 15 halved

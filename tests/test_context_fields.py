@@ -66,6 +66,7 @@ OTHER_CHANGES = {
         os.path.dirname(__file__), "data", "waypoints.csv")),
     "gravity_feedforward": lambda s: setattr(s, "gravity_feedforward", True),
     "damping_feedforward": lambda s: setattr(s, "damping_feedforward", True),
+    "driver": lambda s: setattr(s.driver, "gravity_compensation", False),
 }
 
 
