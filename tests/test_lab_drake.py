@@ -177,3 +177,18 @@ def test_drakes_command_sender_drives_the_packages_robot():
     expected = np.clip(0.1 * 19 * np.arange(1, n + 1) + g, -limits, limits)
     assert np.sum(np.abs(expected) == limits) >= 1  # one clamped, one not
     np.testing.assert_allclose(applied[-1], expected, atol=0.05)
+
+
+def test_the_pandas_messages_make_the_same_run_as_the_iiwas():
+    """``driver.messages: panda``: Drake's PandaCommandReceiver / PandaStatusSender on the
+    robot, PandaStatusReceiver / PandaCommandSender on the controller; the same arm, law and
+    driver give the same run as over the iiwa's messages (the Panda's commands say nothing of
+    the status they answer, so only their arrival makes them fresh)."""
+    runs = {}
+    for messages in ("iiwa", "panda"):
+        s = panda(True, duration=0.2)
+        s.driver.messages = messages
+        runs[messages] = lockstep(s, "saturated-rise")
+    np.testing.assert_allclose(runs["panda"].arrays["q"], runs["iiwa"].arrays["q"],
+                               rtol=0, atol=1e-9)
+    assert max(runs["panda"].summary.rms_error_deg) < 0.1
