@@ -62,7 +62,7 @@ def guard_step(state: GuardState, now: float, torque, command_utime: int | None,
     - with no command for ``hold_off_s`` (or none yet) the command is zero;
     - the torque applied is ``clip(command + gravity, -limits, limits)``;
     - a command is fresh when it answers the previous period's status (its ``utime`` is that
-      status's, Drake's ``IiwaStatusSender`` stamp ``int(t 1e6)``), or, unstamped, when it
+      status's, the tick's microsecond ``round(t 1e6)``), or, unstamped, when it
       came during the last period; else stale.
     """
     counts = state.counts
@@ -86,7 +86,7 @@ def guard_step(state: GuardState, now: float, torque, command_utime: int | None,
         counts = dataclasses.replace(counts, held_off=counts.held_off + 1)
     else:
         if command_utime is not None and utime >= 0:
-            fresh = math.isfinite(state.previous_tick_s) and utime == int(
+            fresh = math.isfinite(state.previous_tick_s) and utime == round(
                 state.previous_tick_s * 1e6)
         else:
             fresh = new and came == now

@@ -82,6 +82,8 @@ class RobotRun:
         self._command = diagram.GetInputPort("command")
         self._commands = diagram.GetInputPort("commands")
         self._status = diagram.GetOutputPort("status")
+        self._time = (diagram.GetInputPort("time_measured")
+                      if diagram.HasInputPort("time_measured") else None)
         self._command.FixValue(self.context, robot.messages.empty_command_value())
         self._commands.FixValue(self.context, [0.0])
         self.accepted = self.refused = 0
@@ -89,6 +91,8 @@ class RobotRun:
 
     def status(self) -> bytes:
         """The status of the Context's time, as the driver's status sender makes it."""
+        if self._time is not None:
+            self._time.FixValue(self.context, [self.context.get_time() + 0.5e-6])
         return self.robot.messages.status_bytes(self._status.EvalAbstract(self.context))
 
     def offer(self, data: bytes) -> bool:

@@ -132,6 +132,10 @@ def build_robot(scenario: Scenario, *, hold_off_s: float | None = None) -> Robot
         builder.Connect(port, sender.GetInputPort(name))
     builder.ExportInput(receiver.get_input_port(0), "command")
     builder.ExportInput(guard.GetInputPort("commands"), "commands")
+    if messages.name == "iiwa":
+        # The run gives the status's time (Drake's sender stamps int(time 1e6), which makes
+        # 2999 us of a tick at 3 ms): t + 0.5 us stamps the tick's own microsecond.
+        builder.ExportInput(sender.GetInputPort("time_measured"), "time_measured")
     builder.ExportOutput(sender.get_output_port(0), "status")
     builder.ExportOutput(measured, "measured_state")
     builder.ExportOutput(commanded, "commanded_torque")
