@@ -12,7 +12,7 @@ from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 
 from satrise_drake.assembly.driver import STOP_REPEATS
-from satrise_drake.assembly.scenario import load_scenario
+from satrise_drake.assembly.scenario import load_scenario, validate_scenario
 from satrise_drake.lab.controller_side import build_drive_controller
 from satrise_drake.lab.drive import DriveSettings, drive
 from satrise_drake.lab.lockstep import lockstep
@@ -36,11 +36,9 @@ def scenario(duration=0.2):
 def started_from(s, position):
     """``s`` with its trajectory from ``position`` [rad] (what ``start="from-measured"``
     makes of it)."""
-    import dataclasses
-
     measured = np.degrees(position).tolist()
-    return s.replace(initial_position_deg=measured, trajectory_from_initial_position=True,
-                     trajectory=dataclasses.replace(s.trajectory, home_deg=measured))
+    return validate_scenario(s.replace(initial_position_deg=measured,
+                                       trajectory_from_initial_position=True))
 
 
 def states(count, n=2, amplitude=0.3):

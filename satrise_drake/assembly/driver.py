@@ -3,7 +3,7 @@ speaks, whether it compensates gravity itself, how often it reports, and the lab
 settings, each defined here once.
 
 The fields follow Drake's ``IiwaDriver`` config (``pydrake.manipulation.IiwaDriver``:
-``control_mode``, ``lcm_status_period``, ``lcm_bus``), applied where the robot side and
+``control_mode``, ``lcm_status_period``), applied where the robot side and
 the controller side are built (``satrise_drake.lab``), as Drake's ``ApplyDriverConfigs``
 applies ``IiwaDriver`` in ``examples/hardware_sim``. The law commands torques, so the one
 control mode is ``torque_only``. In that mode Drake's ``SimIiwaDriver`` adds its own
@@ -48,8 +48,6 @@ class DriverConfig:
     # Drake's driver); 0: the scenario's control period. A multiple of the control period:
     # the law samples that many times per status.
     lcm_status_period: float = 0.0
-    # Drake's LcmBuses name of the bus (the LCM URL is the command line's --lcm-url).
-    lcm_bus: str = "default"
     # The robot applies zero torque (on top of its gravity compensation) after this many
     # status periods without a command.
     hold_off_periods: int = 5
@@ -63,10 +61,6 @@ class DriverConfig:
     def status_period_s(self, control_period_s: float) -> float:
         """The status period for a scenario sampled every ``control_period_s``."""
         return self.lcm_status_period or control_period_s
-
-    def samples_per_status(self, control_period_s: float) -> int:
-        """How many law samples one status period holds."""
-        return round(self.status_period_s(control_period_s) / control_period_s)
 
     def controller_gravity(self, gravity_feedforward: bool) -> bool:
         """Whether the controller adds its own ``g_hat(q)``: the scenario asks for gravity

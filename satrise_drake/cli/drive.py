@@ -150,6 +150,8 @@ def run(args) -> int:
             except RobotLost as lost:
                 info(f"error: {lost}{child_detail(child)}")
                 return 1
+            # Before the block stops the robot child: had it ended on its own?
+            detail = child_detail(child)
         if args.with_robot and os.path.isfile(report):
             with open(report) as f:
                 robot = json.load(f)
@@ -158,7 +160,8 @@ def run(args) -> int:
                       "command_channel": settings.channels[1], "lcm_log": log_file or None,
                       "driver": dataclasses.asdict(scenario.driver),
                       "started_from_measured_pose": result.started_from_measured}
-        if result.run.stats["samples"]:
+        written = f"; wrote {args.out}" if result.run.stats["samples"] else ""
+        if written:
             write_run(result.run, out, scenario.torque_limits_nm,
                       extra=lambda folder: write_timing(folder, result.timing, robot,
                                                         connection, stop.to_dict()))
@@ -171,13 +174,12 @@ def run(args) -> int:
              f"{1e3 * t['status_to_command_s']['median']:.3f} ms, p99 "
              f"{1e3 * t['status_to_command_s']['p99']:.3f} ms; {t['missed_statuses']} missed"
              + (f"; the robot applied {robot['stale']} stale commands of "
-                f"{robot['fresh'] + robot['stale']}" if robot else "") + f"; wrote {args.out}")
+                f"{robot['fresh'] + robot['stale']}" if robot else "") + written)
     if stop.reason == "interrupted":
-        info(f"drive: {stop.detail}; sent zero torque; wrote {args.out}")
+        info(f"drive: {stop.detail}; sent zero torque{written}")
         return 130
     if stop.fault:
-        info(f"error: {stop.detail}; sent zero torque and stopped{child_detail(child)}; "
-             f"wrote {args.out}")
+        info(f"error: {stop.detail}; sent zero torque and stopped{detail}{written}")
         return 1
     return 0
 

@@ -42,9 +42,9 @@ from satrise_drake.assembly.driver import (
     STARTUP_TIMEOUT_S,
     STOP_REPEATS,
 )
-from satrise_drake.assembly.scenario import Scenario
+from satrise_drake.assembly.scenario import Scenario, validate_scenario
 from satrise_drake.lab.controller_side import build_drive_controller
-from satrise_drake.lab.messages import Inbox, Refused, drain, open_lcm
+from satrise_drake.lab.messages import Inbox, Refused, WrongJointCount, drain, open_lcm
 from satrise_drake.lab.realtime import collector_paused
 from satrise_drake.lab.sampler import ClockWentBack, Sampler, Timing, finite
 from satrise_drake.runs.run import Run
@@ -162,10 +162,12 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
             side = build_drive_controller(
                 _from_measured(side.scenario, messages.measured_position(status)), controller)
             moved = True
-            inbox.take()  # statuses that came while it was built: the newest is the start
+            # The run starts at the newest status that came while it was built (or, if none
+            # came, at the one measured).
             drain(lcm)
             data = inbox.take()
-            status = messages.check_status(data, n) if data is not None else status
+            if data is not None:
+                status = messages.check_status(data, n)
         samples = int(duration / period) + 2
         sampler = Sampler(side, samples)
         periods, latency, compute = (np.full(samples, np.nan) for _ in range(3))
@@ -233,14 +235,13 @@ def _first_status(lcm, inbox: Inbox, settings: DriveSettings, channel: str, mess
             if time.perf_counter() > deadline:
                 raise RobotLost(f"no status from the robot on {settings.lcm_url} channel "
                                 f"{channel!r} within {settings.startup_timeout_s:g} s")
-            lcm.HandleSubscriptions(10)
-        data = inbox.take()
+            drain(lcm, 10)  # the newest of any waiting
         try:
-            return messages.check_status(data, n)
-        except Refused as refusal:
-            if "joints" in str(refusal):
-                raise ValueError(f"the robot's status is {refusal}") from None
-            # Not a status at all: wait for one.
+            return messages.check_status(inbox.take(), n)
+        except WrongJointCount as refusal:
+            raise ValueError(f"the robot's status is {refusal}") from None
+        except Refused:
+            pass  # not a status at all: wait for one
 
 
 def _start_offset(scenario: Scenario, position):
@@ -257,12 +258,11 @@ def _start_offset(scenario: Scenario, position):
 
 
 def _from_measured(scenario: Scenario, position) -> Scenario:
-    """``scenario`` with its trajectory starting from the measured ``position`` [rad] (as its
-    ``trajectory_from_initial_position`` makes it from its initial pose)."""
+    """``scenario`` with its trajectory starting from the measured ``position`` [rad]: its
+    ``trajectory_from_initial_position`` with that pose, resolved as a scenario file's is."""
     measured = np.degrees(np.asarray(position, dtype=float)).tolist()
-    trajectory = dataclasses.replace(scenario.trajectory, home_deg=measured)
-    return scenario.replace(initial_position_deg=measured, trajectory=trajectory,
-                            trajectory_from_initial_position=True)
+    return validate_scenario(scenario.replace(initial_position_deg=measured,
+                                              trajectory_from_initial_position=True))
 
 
 def _wait_next(lcm, inbox: Inbox, watchdog: float, t: float, period: float) -> bytes:

@@ -4,7 +4,6 @@ and prints nothing (the run, ``lab.robot``, does both between ticks)."""
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -65,35 +64,29 @@ def guard_step(state: GuardState, now: float, torque, command_utime: int | None,
       status's, the tick's microsecond ``round(t 1e6)``), or, unstamped, when it
       came during the last period; else stale.
     """
-    counts = state.counts
     commanded, utime, came = state.commanded, state.command_utime, state.command_time_s
-    refusing = state.refusing
+    refusing, rejected = state.refusing, False
     new = commands > state.commands_seen
     if new:
         values = tuple(float(v) for v in torque)
-        if all(map(math.isfinite, values)):
-            commanded, came, refusing = values, now, False
+        refusing = rejected = not all(map(math.isfinite, values))
+        if not rejected:
+            commanded, came = values, now
             utime = -1 if command_utime is None else int(command_utime)
-        else:
-            counts = dataclasses.replace(counts, rejected=counts.rejected + 1)
-            refusing = True
     holding = now - came >= hold_off_s - 1e-9
-    n = len(limits)
-    command = np.zeros(n) if holding else np.asarray(commanded, dtype=float)
-    total = command + (0.0 if gravity is None else np.asarray(gravity, dtype=float))
+    command = np.zeros(len(limits)) if holding else np.asarray(commanded, dtype=float)
+    total = command if gravity is None else command + np.asarray(gravity, dtype=float)
     applied = np.clip(total, -limits, limits)
-    if holding:
-        counts = dataclasses.replace(counts, held_off=counts.held_off + 1)
+    if command_utime is not None and utime >= 0:
+        fresh = utime == round(state.previous_tick_s * 1e6) if math.isfinite(
+            state.previous_tick_s) else False
     else:
-        if command_utime is not None and utime >= 0:
-            fresh = math.isfinite(state.previous_tick_s) and utime == round(
-                state.previous_tick_s * 1e6)
-        else:
-            fresh = new and came == now
-        counts = dataclasses.replace(counts, fresh=counts.fresh + fresh,
-                                     stale=counts.stale + (not fresh))
-    if np.any(applied != total):
-        counts = dataclasses.replace(counts, clamped=counts.clamped + 1)
+        fresh = new and came == now
+    fresh = fresh and not holding
+    old = state.counts
+    counts = GuardCounts(fresh=old.fresh + fresh, stale=old.stale + (not holding and not fresh),
+                         held_off=old.held_off + holding, rejected=old.rejected + rejected,
+                         clamped=old.clamped + bool(np.any(applied != total)))
     return GuardState(applied=tuple(applied.tolist()), commanded=commanded,
                       command_utime=utime, command_time_s=came, commands_seen=commands,
                       previous_tick_s=now, holding=holding, refusing=refusing, counts=counts)
@@ -142,10 +135,12 @@ class CommandGuard(LeafSystem):
         self._commands = self.DeclareVectorInputPort("commands", 1)
         self._gravity = self.DeclareVectorInputPort("gravity", num_joints)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period_s, 0.0, self._Update)
+        # The outputs are the state's: computed once a period, not at each derivative.
+        ticket = self.abstract_state_ticket(self._state)
         self.DeclareVectorOutputPort("applied_torque", num_joints, self._CalcApplied,
-                                     prerequisites_of_calc={self.all_state_ticket()})
+                                     prerequisites_of_calc={ticket})
         self.DeclareVectorOutputPort("commanded_torque", num_joints, self._CalcCommanded,
-                                     prerequisites_of_calc={self.all_state_ticket()})
+                                     prerequisites_of_calc={ticket})
 
     def get_applied_torque_output_port(self):
         return self.GetOutputPort("applied_torque")

@@ -45,6 +45,10 @@ class Refused(ValueError):
     """A datagram that is not a message of the expected type and size (one line)."""
 
 
+class WrongJointCount(Refused):
+    """A message of the right type for another joint count."""
+
+
 def open_lcm(url: str) -> DrakeLcm:
     """Drake's LCM at ``url`` (``udpm://``, ``memq://``, ``file://PATH?mode=w`` for a log).
 
@@ -58,7 +62,7 @@ def open_lcm(url: str) -> DrakeLcm:
                          f"{str(error).strip().splitlines()[0]}") from None
 
 
-def _decode(kind, data: bytes, what: str):
+def _decode(kind, data: bytes):
     try:
         return kind.decode(data)
     except (ValueError, struct.error, OverflowError, MemoryError):
@@ -91,9 +95,9 @@ class Messages:
         Raises:
             Refused: naming what is wrong.
         """
-        message = _decode(self.status_type, data, "status")
+        message = _decode(self.status_type, data)
         if message.num_joints != n:
-            raise Refused(f"a status of {message.num_joints} joints (the scenario has {n})")
+            raise WrongJointCount(f"a status of {message.num_joints} joints (the scenario has {n})")
         return message
 
     def check_command(self, data: bytes, n: int):
@@ -104,7 +108,7 @@ class Messages:
         Raises:
             Refused: naming what is wrong.
         """
-        message = _decode(self.command_type, data, "command")
+        message = _decode(self.command_type, data)
         if self.name == "iiwa":
             torques, positions = message.num_torques, message.num_joints
             if positions not in (0, n):

@@ -84,6 +84,7 @@ class RobotRun:
         self._status = diagram.GetOutputPort("status")
         self._time = (diagram.GetInputPort("time_measured")
                       if diagram.HasInputPort("time_measured") else None)
+        self.guard_context = robot.guard.GetMyContextFromRoot(self.context)
         self._command.FixValue(self.context, robot.messages.empty_command_value())
         self._commands.FixValue(self.context, [0.0])
         self.accepted = self.refused = 0
@@ -131,8 +132,8 @@ def run_robot(scenario: Scenario, *, lcm_url: str = DEFAULT_LCM_URL,
     """Runs ``scenario``'s robot in wall-clock time (the module docstring) for
     ``duration_s`` of its clock, or until interrupted (SIGINT, or SIGTERM made one), over
     ``lcm`` if given (a ``DrakeLcm`` shared in one process, such as ``memq://``) else
-    ``lcm_url``, its ``(status, command)`` channels the driver's unless given; calls ``on_ready`` once it
-    publishes, ``on_change(t, what)`` at each change of what it applies ("zero torque",
+    ``lcm_url``, its ``(status, command)`` channels the driver's unless given; calls
+    ``on_ready`` once it publishes, ``on_change(t, what)`` at each change of what it applies ("zero torque",
     "commanded", "refusing commands: <why>").
 
     Raises:
@@ -174,7 +175,7 @@ def run_robot(scenario: Scenario, *, lcm_url: str = DEFAULT_LCM_URL,
                     say(k * period, f"refusing commands: {run.last_refusal}")
                 k += 1
                 run.advance(k * period)
-                state = robot.guard_state(run.context)
+                state = robot.guard.guard_state(run.guard_context)
                 say(k * period, "refusing commands: a torque that is not finite"
                     if state.refusing else "zero torque" if state.holding else "commanded")
                 if wait_until(start + k * period) > 0.0:

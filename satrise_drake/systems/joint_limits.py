@@ -70,9 +70,12 @@ class JointLimits(LeafSystem):
         output.SetFromVector(tau)
 
 
-def joint_limits_of(plant, context, natural_period_s: float) -> JointLimits:
+def joint_limits_of(plant, context, natural_period_s: float) -> JointLimits | None:
     """``JointLimits`` from ``plant``'s position limits, each joint's inertia ``M_ii`` at the
-    pose in ``context`` (the plant's own)."""
+    pose in ``context`` (the plant's own); None where no joint has a finite limit (nothing to
+    evaluate at every derivative)."""
+    lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+    if not (np.any(np.isfinite(lower)) or np.any(np.isfinite(upper))):
+        return None
     inertia = np.diag(plant.CalcMassMatrix(context)).copy()
-    return JointLimits(plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits(),
-                       inertia, natural_period_s)
+    return JointLimits(lower, upper, inertia, natural_period_s)
