@@ -232,16 +232,19 @@ def add_sensor_chain(builder: DiagramBuilder, state, sensors):
 def add_applied_forces(builder: DiagramBuilder, plant, friction=None, disturbance=None,
                        limits=None) -> None:
     """Adds ``friction`` (a ``JointFriction`` fed the plant's true state), ``disturbance``
-    (a source with a ``generalized_force`` output) and ``limits`` (a ``JointLimits`` fed the
-    true state), each may be None, and connects their sum (Drake's ``Adder`` when several)
+    (a source with a ``generalized_force`` output) and ``limits`` (``systems.joint_limits``,
+    fed the true state), each may be None, and connects their sum (Drake's ``Adder`` when several)
     to the plant's applied generalized force. The same forces act on the simulated loop's arm
     and on the robot behind driver messages (``lab.robot_side``, which adds the limits)."""
     forces = []
-    for system in (friction, limits):
-        if system is not None:
-            builder.AddSystem(system)
-            builder.Connect(plant.get_state_output_port(), system.get_state_input_port())
-            forces.append(system.get_generalized_force_output_port())
+    if friction is not None:
+        builder.AddSystem(friction)
+        builder.Connect(plant.get_state_output_port(), friction.get_state_input_port())
+        forces.append(friction.get_generalized_force_output_port())
+    if limits is not None:  # one input (the state), one output (the force)
+        builder.AddSystem(limits)
+        builder.Connect(plant.get_state_output_port(), limits.get_input_port())
+        forces.append(limits.get_output_port())
     if disturbance is not None:
         builder.AddSystem(disturbance)
         forces.append(disturbance.GetOutputPort("generalized_force"))

@@ -155,6 +155,11 @@ def run(args) -> int:
         if args.with_robot and os.path.isfile(report):
             with open(report) as f:
                 robot = json.load(f)
+        elif args.with_robot:
+            code = child.process.returncode
+            tail = [line for line in child.last_lines if line.strip()]
+            info(f"note: the robot child wrote no report (exit {code}"
+                 + (f": {tail[-1][:160]})" if tail else ")") + "; timing.json has no robot part")
         stop = result.stop
         connection = {"lcm_url": settings.lcm_url, "status_channel": settings.channels[0],
                       "command_channel": settings.channels[1], "lcm_log": log_file or None,

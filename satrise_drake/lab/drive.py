@@ -220,6 +220,8 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
             record = None  # the log file is closed with its LCM
     wall = time.perf_counter() - wall_start
     k = sampler.k
+    if stop.reason == "duration":
+        stop.at_s = t
     failure = stop.detail if stop.reason == "non-finite torque" else None
     return DriveResult(sampler.run(wall, failure),
                        Timing(periods[:k], latency[:k], compute[:k], sampler.missed, period,

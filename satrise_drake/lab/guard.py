@@ -48,6 +48,12 @@ class GuardState:
     refusing: bool = False
     counts: GuardCounts = GuardCounts()
 
+    def __deepcopy__(self, memo) -> GuardState:
+        # Immutable (frozen, tuples of floats): Drake copies an abstract state's value when it
+        # updates it (twice a period); a copy of an immutable value is the value itself, where
+        # copy.deepcopy of the nested fields measured 100 us a period on the Panda.
+        return self
+
 
 def guard_step(state: GuardState, now: float, torque, command_utime: int | None,
                commands: int, gravity, limits: np.ndarray, hold_off_s: float) -> GuardState:
