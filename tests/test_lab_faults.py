@@ -228,3 +228,42 @@ def test_the_robots_joints_stop_at_their_limits():
         q = run.port("measured_state")[:n]
         assert q[0] < upper[0] + math.radians(1.0)
     assert q[0] > upper[0] - math.radians(1.0)  # it got there and stayed
+
+
+def test_a_signal_in_a_loop_is_noted_and_acted_on_between_ticks():
+    """SIGTERM and SIGINT inside a lab loop only set a flag (an exception raised inside a
+    call into Drake came out as pybind11's TypeError, a robot exiting 1 with no report);
+    the loop stops at its next check, and the handlers are restored after."""
+    import os
+    import signal
+
+    from satrise_drake.lab.realtime import StopSignals
+
+    before = signal.getsignal(signal.SIGTERM)
+    with StopSignals() as signals:
+        os.kill(os.getpid(), signal.SIGTERM)
+        assert signals.requested
+        with pytest.raises(KeyboardInterrupt):
+            signals.check()
+    assert signal.getsignal(signal.SIGTERM) is before
+
+
+def test_the_robot_stopped_by_sigint_reports_where_it_stopped(monkeypatch):
+    import os
+    import signal
+
+    s, listener = robot_scenario(1.0), Listener()
+    ticks = [0]
+
+    def wait_until(deadline):
+        ticks[0] += 1
+        if ticks[0] == 25:
+            os.kill(os.getpid(), signal.SIGINT)  # noted; the loop stops at the next tick
+        return 0.0
+
+    monkeypatch.setattr(robot_module, "wait_until", wait_until)
+    report = run_robot(s, lcm=listener.lcm)
+    assert report.stopped == "interrupted"
+    # Statuses of ticks 0-24 went out; the signal came during the 25th wait; the next tick
+    # stopped before its status.
+    assert report.statuses == len(listener.collect()) == 25

@@ -45,7 +45,7 @@ from satrise_drake.assembly.driver import (
 from satrise_drake.assembly.scenario import Scenario, validate_scenario
 from satrise_drake.lab.controller_side import build_drive_controller
 from satrise_drake.lab.messages import Inbox, Refused, WrongJointCount, drain, open_lcm
-from satrise_drake.lab.realtime import collector_paused
+from satrise_drake.lab.realtime import StopSignals, collector_paused
 from satrise_drake.lab.sampler import ClockWentBack, Sampler, Timing, finite
 from satrise_drake.runs.run import Run
 
@@ -146,8 +146,8 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
         if record is not None:
             record.Publish(command_channel, data)
 
-    with collector_paused():
-        status = _first_status(lcm, inbox, settings, status_channel, messages, n)
+    with collector_paused(), StopSignals() as signals:
+        status = _first_status(lcm, inbox, settings, status_channel, messages, n, signals)
         moved = False
         offset = _start_offset(side.scenario, messages.measured_position(status))
         if offset is not None and offset[1] > settings.start_tolerance_deg:
@@ -200,7 +200,7 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
                 if t >= duration - 0.5 * period or sampler.full:
                     break
                 previous_arrival = arrival
-                data = _wait_next(lcm, inbox, watchdog, t, status_period)
+                data = _wait_next(lcm, inbox, watchdog, t, status_period, signals)
                 arrival = inbox.arrived
                 try:
                     status = messages.check_status(data, n)
@@ -228,7 +228,8 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
                               status_period), stop, moved)
 
 
-def _first_status(lcm, inbox: Inbox, settings: DriveSettings, channel: str, messages, n: int):
+def _first_status(lcm, inbox: Inbox, settings: DriveSettings, channel: str, messages, n: int,
+                  signals: StopSignals):
     """The first status (checked: a robot of another joint count is refused here, before any
     command)."""
     deadline = time.perf_counter() + settings.startup_timeout_s
@@ -238,6 +239,7 @@ def _first_status(lcm, inbox: Inbox, settings: DriveSettings, channel: str, mess
                 raise RobotLost(f"no status from the robot on {settings.lcm_url} channel "
                                 f"{channel!r} within {settings.startup_timeout_s:g} s")
             drain(lcm, 10)  # the newest of any waiting
+            signals.check()
         try:
             return messages.check_status(inbox.take(), n)
         except WrongJointCount as refusal:
@@ -267,7 +269,8 @@ def _from_measured(scenario: Scenario, position) -> Scenario:
                                               trajectory_from_initial_position=True))
 
 
-def _wait_next(lcm, inbox: Inbox, watchdog: float, t: float, period: float) -> bytes:
+def _wait_next(lcm, inbox: Inbox, watchdog: float, t: float, period: float,
+               signals: StopSignals) -> bytes:
     """The next status's bytes (the newest, if several came); past the watchdog, a stop.
 
     It waits in the socket (woken by the status, at most a millisecond at a time, to watch
@@ -277,6 +280,7 @@ def _wait_next(lcm, inbox: Inbox, watchdog: float, t: float, period: float) -> b
     p99 of the status-to-command time."""
     last = inbox.arrived
     while True:
+        signals.check()
         drain(lcm, 1)
         data = inbox.take()
         if data is not None:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import contextlib
 import gc
+import signal
+import threading
 import time
 
 
@@ -47,3 +49,41 @@ def wait_until(deadline: float) -> float:
             return 0.0
         if remaining > SPIN_S:
             time.sleep(remaining - SPIN_S)
+
+
+class StopSignals:
+    """SIGINT and SIGTERM, while a wall-clock loop runs, only *noted* (``requested``); the
+    loop stops at its next safe point (``check``), between ticks.
+
+    Python's own handler raises ``KeyboardInterrupt`` at whatever bytecode runs when the
+    signal comes, and in a 1 kHz loop that is often inside a call into Drake, where pybind11
+    takes the exception raised while converting an argument for a failed overload and
+    reports a ``TypeError`` ("incompatible function arguments"): measured, a robot stopped
+    by SIGTERM at the end of a driven run exited 1 with no report. Outside the main thread
+    (where handlers cannot be set) nothing changes.
+    """
+
+    def __init__(self):
+        self.requested = False
+        self._previous = {}
+
+    def __enter__(self) -> StopSignals:
+        if threading.current_thread() is threading.main_thread():
+            for number in (signal.SIGINT, signal.SIGTERM):
+                previous = signal.getsignal(number)
+                if previous is not signal.SIG_IGN:  # a shell's background job keeps SIGINT off
+                    self._previous[number] = previous
+                    signal.signal(number, self._note)
+        return self
+
+    def _note(self, number, frame) -> None:
+        self.requested = True
+
+    def check(self) -> None:
+        """Raises ``KeyboardInterrupt`` here if a stop was asked for."""
+        if self.requested:
+            raise KeyboardInterrupt
+
+    def __exit__(self, *exc) -> None:
+        for number, previous in self._previous.items():
+            signal.signal(number, previous)

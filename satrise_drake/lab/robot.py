@@ -25,7 +25,7 @@ from satrise_drake.assembly.driver import DEFAULT_LCM_URL
 from satrise_drake.assembly.experiment import attach_payload, set_initial_state, set_payload
 from satrise_drake.assembly.scenario import Scenario
 from satrise_drake.lab.messages import Inbox, Refused, drain, open_lcm
-from satrise_drake.lab.realtime import collector_paused, wait_until
+from satrise_drake.lab.realtime import StopSignals, collector_paused, wait_until
 from satrise_drake.lab.robot_side import Robot, build_robot
 from satrise_drake.runs.integration import choose_integration
 from satrise_drake.runs.simulate import configure_simulator
@@ -156,13 +156,16 @@ def run_robot(scenario: Scenario, *, lcm_url: str = DEFAULT_LCM_URL,
                 on_change(t, what)
 
     stopped, k, statuses, overruns = "duration", 0, 0, 0
-    with collector_paused():  # before the first status: a collection takes milliseconds
+    # Before the first status: a collection takes milliseconds; a signal stops it between
+    # ticks.
+    with collector_paused(), StopSignals() as signals:
         run.simulator.Initialize()
         if on_ready is not None:
             on_ready()
         start = time.perf_counter()
         try:
             while True:
+                signals.check()
                 # The tick of t_k: publish its status, take the newest command, then compute
                 # the period to t_{k+1}.
                 lcm.Publish(status_channel, run.status())
