@@ -7,6 +7,7 @@ import gc
 import signal
 import threading
 import time
+from typing import Self
 
 
 @contextlib.contextmanager
@@ -67,7 +68,7 @@ class StopSignals:
         self.requested = False
         self._previous = {}
 
-    def __enter__(self) -> StopSignals:
+    def __enter__(self) -> Self:
         if threading.current_thread() is threading.main_thread():
             for number in (signal.SIGINT, signal.SIGTERM):
                 previous = signal.getsignal(number)
