@@ -7,7 +7,6 @@ import gc
 import signal
 import threading
 import time
-from typing import Self
 
 
 @contextlib.contextmanager
@@ -68,7 +67,7 @@ class StopSignals:
         self.requested = False
         self._previous = {}
 
-    def __enter__(self) -> Self:
+    def __enter__(self):
         if threading.current_thread() is threading.main_thread():
             for number in (signal.SIGINT, signal.SIGTERM):
                 previous = signal.getsignal(number)
