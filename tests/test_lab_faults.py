@@ -267,3 +267,40 @@ def test_the_robot_stopped_by_sigint_reports_where_it_stopped(monkeypatch):
     # Statuses of ticks 0-24 went out; the signal came during the 25th wait; the next tick
     # stopped before its status.
     assert report.statuses == len(listener.collect()) == 25
+
+
+@pytest.mark.parametrize("status_period, missed", [(0.005, 0), (0.0, 4 * 39)])
+def test_statuses_at_the_drivers_period_are_expected_not_missed(status_period, missed):
+    """A robot reporting every 5 ms (Drake's kIiwaLcmStatusPeriod) to a 1 ms law: with the
+    driver's lcm_status_period said, no status is missed (the law samples five times per
+    status); left at the control period, four per status are."""
+    q, qdot = states(300)
+    utimes = [k * 5000 for k in range(300)]
+    lcm = DrakeLcm("memq://")
+    robot = ScriptedRobot(lcm, q, qdot, utimes=utimes)
+    s = scenario(0.195)
+    s.driver.lcm_status_period = status_period
+    result = drive(s, "saturated-rise", DriveSettings(lcm_url="memq://", start="from-measured"),
+                   lcm=lcm, on_listening=robot.publish_next)
+    assert result.stop.reason == "duration"
+    assert result.run.stats["samples"] == 40
+    assert result.timing.missed == missed
+
+
+def test_the_robot_says_when_it_refuses_commands(monkeypatch):
+    s, listener = robot_scenario(0.03), Listener()
+    changes = []
+    ticks = [0]
+
+    def wait_until(deadline):
+        ticks[0] += 1
+        torque = [math.nan, 0.0] if 10 <= ticks[0] < 20 else [1.0, 0.0]
+        listener.lcm.Publish("IIWA_COMMAND", iiwa_command_bytes(ticks[0] * 1000, torque))
+        return 0.0
+
+    monkeypatch.setattr(robot_module, "wait_until", wait_until)
+    report = run_robot(s, lcm=listener.lcm, duration_s=0.03,
+                       on_change=lambda t, what: changes.append(what))
+    assert changes == ["commanded", "refusing commands: a torque that is not finite",
+                       "commanded"]
+    assert report.rejected == 10 and report.holds[1][1].startswith("refusing commands")
