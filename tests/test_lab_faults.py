@@ -304,3 +304,41 @@ def test_the_robot_says_when_it_refuses_commands(monkeypatch):
     assert changes == ["commanded", "refusing commands: a torque that is not finite",
                        "commanded"]
     assert report.rejected == 10 and report.holds[1][1].startswith("refusing commands")
+
+
+@pytest.mark.parametrize("field, value, match", [
+    ("messages", "ur", r"driver\.messages must be one of iiwa, panda; got 'ur'"),
+    ("control_mode", "position_only", r"driver\.control_mode must be 'torque_only'"),
+    ("lcm_status_period", 0.0015, r"must be a whole multiple of control_period_s \(0\.001 s\)"),
+    ("lcm_status_period", -0.005, r"driver\.lcm_status_period must be 0 or a positive"),
+    ("hold_off_periods", 0, r"driver\.hold_off_periods must be a whole number of periods"),
+    ("watchdog_periods", 2.5, r"driver\.watchdog_periods must be a whole number of periods"),
+])
+def test_a_driver_section_that_does_not_fit_is_one_line(field, value, match):
+    from satrise_drake.assembly.scenario import validate_scenario
+
+    s = scenario()
+    setattr(s.driver, field, value)
+    with pytest.raises(ValueError, match=match):
+        validate_scenario(s)
+
+
+def test_a_driver_section_loads_from_a_scenario_file(tmp_path):
+    from satrise_drake.assembly.scenario import load_scenario
+
+    import pathlib
+
+    urdf = pathlib.Path(__file__).parents[1] / "models" / "two_link_arm.urdf"
+    path = tmp_path / "driven.yaml"
+    path.write_text(f"name: driven\nmodel: {urdf}\n"
+                    "control_period_s: 0.001\ndriver:\n  messages: panda\n"
+                    "  gravity_compensation: false\n  lcm_status_period: 0.005\n"
+                    "  watchdog_periods: 40\n")
+    driver = load_scenario(str(path)).driver
+    assert (driver.messages, driver.gravity_compensation, driver.lcm_status_period,
+            driver.watchdog_periods, driver.hold_off_periods) == ("panda", False, 0.005, 40, 5)
+    assert driver.channels() == ("PANDA_STATUS", "PANDA_COMMAND")
+    path.write_text(path.read_text().replace("messages: panda", "messages: ur"))
+    with pytest.raises(ValueError, match=r"^driver\.messages must be one of iiwa, panda; "
+                                         r"got 'ur'$"):
+        load_scenario(str(path))

@@ -13,8 +13,7 @@ top of* gravity. ``gravity_compensation`` says so, and the controller's own ``g_
 (the scenario's ``gravity_feedforward``) is then left out, not counted twice.
 """
 
-from __future__ import annotations
-
+# No ``from __future__ import annotations``: Drake's YAML loader reads the fields' types.
 import math
 from dataclasses import dataclass
 
