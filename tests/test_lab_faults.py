@@ -324,9 +324,9 @@ def test_a_driver_section_that_does_not_fit_is_one_line(field, value, match):
 
 
 def test_a_driver_section_loads_from_a_scenario_file(tmp_path):
-    from satrise_drake.assembly.scenario import load_scenario
-
     import pathlib
+
+    from satrise_drake.assembly.scenario import load_scenario
 
     urdf = pathlib.Path(__file__).parents[1] / "models" / "two_link_arm.urdf"
     path = tmp_path / "driven.yaml"
