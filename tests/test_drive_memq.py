@@ -117,31 +117,32 @@ def test_the_end_of_a_run_sends_zero_torque():
 
 
 class GarbledRobot(ScriptedRobot):
-    """Sends bytes that are no status in place of status ``garbled``."""
+    """Sends bytes that are no status (``garbage``) before status ``garbled``."""
 
-    def __init__(self, *args, garbled, **kwargs):
+    def __init__(self, *args, garbled, garbage=b"\x00\x01\x02", **kwargs):
         super().__init__(*args, **kwargs)
-        self.garbled = garbled
+        self.garbled, self.garbage = garbled, garbage
 
     def publish_next(self):
         if self.sent == self.garbled:
-            self.lcm.Publish(STATUS, b"\x00\x01\x02")
-            self.sent += 1
-            return
+            self.lcm.Publish(STATUS, self.garbage)
         super().publish_next()
 
 
-def test_a_garbled_status_stops_the_run_with_zero_torque_as_a_fault():
+@pytest.mark.parametrize("garbage, why", [
+    (b"\x00\x01\x02", "not an lcmt_iiwa_status (3 bytes)"),
+    (iiwa_status_bytes(29_500, [0.1] * 3, [0.0] * 3), "a status of 3 joints"),
+    (iiwa_status_bytes(29_500, [0.1, 0.2], [0.0, 0.0])[:-5], "not an lcmt_iiwa_status"),
+])
+def test_a_datagram_that_is_no_status_is_refused_counted_and_the_run_goes_on(garbage, why):
     lcm = DrakeLcm("memq://")
-    robot = GarbledRobot(lcm, *states(300), garbled=30)
+    robot = GarbledRobot(lcm, *states(300), garbled=30, garbage=garbage)
     result = drive_scripted(robot, lcm)
-    assert result.stop.reason == "refused status" and result.stop.fault
-    assert result.stop.detail.startswith("a datagram on the status channel after t = 0.029 s: "
-                                         "not an lcmt_iiwa_status (3 bytes)")
-    robot.collect()
-    assert len(robot.commands) == 30 + STOP_REPEATS
-    assert all(np.all(torque == 0.0) for _, torque in robot.commands[-STOP_REPEATS:])
-    assert robot.commands[-1][0] == robot.utimes[29]  # answering the last good status
+    assert result.stop.reason == "duration" and not result.stop.fault
+    assert result.run.stats["samples"] == 201
+    summary = result.timing.summary()
+    assert summary["refused_statuses"] == 1
+    assert summary["first_refused_status"].startswith(f"after t = 0.029 s: {why}")
 
 
 def test_a_non_finite_torque_is_never_sent():

@@ -17,7 +17,7 @@ import satrise_drake.lab.robot as robot_module
 from satrise_drake.assembly.scenario import load_scenario
 from satrise_drake.lab.drive import DriveSettings, drive
 from satrise_drake.lab.lcm_log import SYNC, read_events
-from satrise_drake.lab.messages import Inbox, drain
+from satrise_drake.lab.messages import CheckedInbox, drain
 from satrise_drake.lab.replay import replay
 from satrise_drake.lab.robot import RobotRun, run_robot
 from satrise_drake.lab.robot_side import build_robot
@@ -107,7 +107,7 @@ class OneAtATime:
 
 def test_drain_handles_every_waiting_datagram_in_one_call():
     lcm = OneAtATime([bytes([k]) for k in range(5)])
-    inbox = Inbox(lcm, "X")
+    inbox = CheckedInbox(lcm, "X", lambda data: data)
     assert drain(lcm) == 5
     assert inbox.take() == bytes([4]) and inbox.count == 5 and inbox.take() is None
     assert drain(DrakeLcm("memq://")) == 0
@@ -342,3 +342,33 @@ def test_a_driver_section_loads_from_a_scenario_file(tmp_path):
     with pytest.raises(ValueError, match=r"^driver\.messages must be one of iiwa, panda; "
                                          r"got 'ur'$"):
         load_scenario(str(path))
+
+
+def test_a_bad_datagram_after_a_good_command_never_hides_it(monkeypatch):
+    """Within one period a good command, then datagrams that are no command of the robot's
+    size (truncated, another size, another type, negative counts): the good one is applied,
+    each bad one counted, and the robot says it refuses them."""
+    s, listener = robot_scenario(0.03), Listener()
+    good = iiwa_command_bytes(0, [1.0, 2.0])
+    # The count of torques (after the fingerprint, utime and an empty position list) -3.
+    negative = good[:20] + struct.pack(">i", -3) + good[24:]
+    bad = [good[:-3], iiwa_command_bytes(0, [1.0, 2.0, 3.0]), b"\x00" * 2000, negative,
+           good + b"\x00" * 8]
+    ticks, changes = [0], []
+
+    def wait_until(deadline):
+        ticks[0] += 1
+        listener.lcm.Publish("IIWA_COMMAND", iiwa_command_bytes(ticks[0] * 1000, [3.0, -1.0]))
+        if ticks[0] == 10:
+            for data in bad:
+                listener.lcm.Publish("IIWA_COMMAND", data)
+        return 0.0
+
+    monkeypatch.setattr(robot_module, "wait_until", wait_until)
+    report = run_robot(s, lcm=listener.lcm, duration_s=0.03,
+                       on_change=lambda t, what: changes.append(what))
+    assert report.refused_datagrams == len(bad)
+    assert report.held_off == 1 and report.rejected == 0  # only before the first command
+    assert any(c.startswith("refusing commands: ") for c in changes)
+    applied = [s.joint_torque_measured for s in listener.collect()[2:]]
+    assert all(np.allclose(a, [3.0, -1.0]) for a in applied)

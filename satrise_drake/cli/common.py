@@ -24,6 +24,7 @@ from satrise_drake.assembly.scenario import (
 from satrise_drake.assembly.yaml_files import yaml_value
 from satrise_drake.cli.prog import PROG
 from satrise_drake.lab.drive import DriveSettings
+from satrise_drake.lab.messages import check_channel, check_lcm_url
 
 
 class _TerminalBar:
@@ -228,9 +229,9 @@ def lcm_settings(args, scenario: Scenario, url: str | None = None):
     """``lab.drive.DriveSettings`` of the LCM options (``url`` when they give none; the
     channels of ``scenario``'s driver where they give none)."""
     status, command = scenario.driver.channels()
-    return DriveSettings(lcm_url=args.lcm_url or url or DEFAULT_LCM_URL,
-                         channels=(args.status_channel or status,
-                                   args.command_channel or command))
+    return DriveSettings(lcm_url=check_lcm_url(args.lcm_url or url or DEFAULT_LCM_URL),
+                         channels=(check_channel(args.status_channel or status, "status"),
+                                   check_channel(args.command_channel or command, "command")))
 
 
 def with_period(args, scenario: Scenario) -> Scenario:

@@ -42,9 +42,17 @@ from satrise_drake.assembly.driver import (
     STARTUP_TIMEOUT_S,
     STOP_REPEATS,
 )
+from satrise_drake.assembly.limits import LIMITS
 from satrise_drake.assembly.scenario import Scenario, validate_scenario
 from satrise_drake.lab.controller_side import build_drive_controller
-from satrise_drake.lab.messages import Inbox, Refused, WrongJointCount, drain, open_lcm
+from satrise_drake.lab.messages import (
+    CheckedInbox,
+    WrongJointCount,
+    check_channel,
+    check_lcm_url,
+    drain,
+    open_lcm,
+)
 from satrise_drake.lab.realtime import StopSignals, collector_paused
 from satrise_drake.lab.sampler import ClockWentBack, Sampler, Timing, finite
 from satrise_drake.runs.run import Run
@@ -133,10 +141,17 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
     if not (math.isfinite(watchdog) and watchdog >= status_period):
         raise ValueError(f"the watchdog must be at least one status period "
                          f"({status_period:g} s); got {watchdog}")
-    lcm = lcm if lcm is not None else open_lcm(settings.lcm_url)
+    # One row per status: refused before anything is allocated where it would not fit.
+    samples = int(duration / status_period) + 2
+    if samples > LIMITS.log_samples:
+        raise ValueError(f"a run of {duration:g} s with a status every {status_period:g} s "
+                         f"would log {samples:,} samples; at most {LIMITS.log_samples:,}")
+    lcm = lcm if lcm is not None else open_lcm(check_lcm_url(settings.lcm_url))
+    for channel, what in ((status_channel, "status"), (command_channel, "command")):
+        check_channel(channel, what)
     record = open_lcm(f"file://{settings.lcm_log}?mode=w") if settings.lcm_log else None
-    inbox = Inbox(lcm, status_channel)
     messages = side.messages
+    inbox = CheckedInbox(lcm, status_channel, lambda data: messages.check_status(data, n))
     if on_listening is not None:
         on_listening()
 
@@ -147,7 +162,7 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
             record.Publish(command_channel, data)
 
     with collector_paused(), StopSignals() as signals:
-        status = _first_status(lcm, inbox, settings, status_channel, messages, n, signals)
+        status = _first_status(lcm, inbox, settings, status_channel, signals)
         moved = False
         offset = _start_offset(side.scenario, messages.measured_position(status))
         if offset is not None and offset[1] > settings.start_tolerance_deg:
@@ -165,11 +180,8 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
             # The run starts at the newest status that came while it was built (or, if none
             # came, at the one measured).
             drain(lcm)
-            data = inbox.take()
-            if data is not None:
-                status = messages.check_status(data, n)
-        samples = int(duration / period) + 2
-        sampler = Sampler(side, samples)
+            status = inbox.take() or status
+        sampler = Sampler(side, samples, max_gap_s=watchdog + status_period)
         periods, latency, compute = (np.full(samples, np.nan) for _ in range(3))
         data, arrival, previous_arrival = inbox.data, inbox.arrived, None
         stop = Stop("duration", "", 0.0, False)
@@ -200,13 +212,8 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
                 if t >= duration - 0.5 * period or sampler.full:
                     break
                 previous_arrival = arrival
-                data = _wait_next(lcm, inbox, watchdog, t, status_period, signals)
-                arrival = inbox.arrived
-                try:
-                    status = messages.check_status(data, n)
-                except Refused as refusal:
-                    raise _Stopped("refused status", f"a datagram on the status channel after "
-                                   f"t = {t:.3f} s: {refusal}") from None
+                status = _wait_next(lcm, inbox, watchdog, t, status_period, signals)
+                data, arrival = inbox.data, inbox.arrived
         except _Stopped as stopped:
             stop = Stop(stopped.reason, stopped.detail, t, True)
         except KeyboardInterrupt:
@@ -225,27 +232,34 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
     failure = stop.detail if stop.reason == "non-finite torque" else None
     return DriveResult(sampler.run(wall, failure),
                        Timing(periods[:k], latency[:k], compute[:k], sampler.missed, period,
-                              status_period), stop, moved)
+                              status_period, inbox.refused, _first_refused(inbox, sampler)),
+                       stop, moved)
 
 
-def _first_status(lcm, inbox: Inbox, settings: DriveSettings, channel: str, messages, n: int,
+def _first_status(lcm, inbox: CheckedInbox, settings: DriveSettings, channel: str,
                   signals: StopSignals):
-    """The first status (checked: a robot of another joint count is refused here, before any
-    command)."""
+    """The first status (a robot of another joint count is refused here, before any
+    command; a datagram that is no status at all is passed over)."""
     deadline = time.perf_counter() + settings.startup_timeout_s
-    while True:
-        while inbox.count == inbox.taken:
-            if time.perf_counter() > deadline:
-                raise RobotLost(f"no status from the robot on {settings.lcm_url} channel "
-                                f"{channel!r} within {settings.startup_timeout_s:g} s")
-            drain(lcm, 10)  # the newest of any waiting
-            signals.check()
-        try:
-            return messages.check_status(inbox.take(), n)
-        except WrongJointCount as refusal:
-            raise ValueError(f"the robot's status is {refusal}") from None
-        except Refused:
-            pass  # not a status at all: wait for one
+    while inbox.count == inbox.taken:
+        if isinstance(inbox.last_refusal, WrongJointCount):
+            raise ValueError(f"the robot's status is {inbox.last_refusal}")
+        if time.perf_counter() > deadline:
+            raise RobotLost(f"no status from the robot on {settings.lcm_url} channel "
+                            f"{channel!r} within {settings.startup_timeout_s:g} s")
+        drain(lcm, 10)  # the newest of any waiting
+        signals.check()
+    return inbox.take()
+
+
+def _first_refused(inbox: CheckedInbox, sampler: Sampler) -> str:
+    """When the first refused datagram came (after the status of which run time) and why."""
+    if inbox.first_refusal is None:
+        return ""
+    before, refusal = inbox.first_refusal
+    when = (f"after t = {sampler.time_of(int(before.utime)):.3f} s" if before is not None
+            else "before the first status")
+    return f"{when}: {refusal}"
 
 
 def _start_offset(scenario: Scenario, position):
@@ -269,22 +283,24 @@ def _from_measured(scenario: Scenario, position) -> Scenario:
                                               trajectory_from_initial_position=True))
 
 
-def _wait_next(lcm, inbox: Inbox, watchdog: float, t: float, period: float,
-               signals: StopSignals) -> bytes:
-    """The next status's bytes (the newest, if several came); past the watchdog, a stop.
+def _wait_next(lcm, inbox: CheckedInbox, watchdog: float, t: float, period: float,
+               signals: StopSignals):
+    """The next status (the newest, if several came; a datagram that is not a status of the
+    robot's joints is refused and counted by the inbox, and the wait goes on); past the
+    watchdog since the last status, a stop.
 
     It waits in the socket (woken by the status, at most a millisecond at a time, to watch
     the clock): on the 2-core machine this was measured on (``docs/lab.md``), a controller
     that polled without sleeping took a core from the robot and made its statuses less
     regular (p99 of the period 1.42-1.47 ms against 1.12-1.14 ms), for 0.05 ms less at the
     p99 of the status-to-command time."""
-    last = inbox.arrived
+    last = inbox.arrived  # the last status's arrival
     while True:
         signals.check()
         drain(lcm, 1)
-        data = inbox.take()
-        if data is not None:
-            return data
+        status = inbox.take()
+        if status is not None:
+            return status
         age = time.perf_counter() - last
         if age > watchdog:
             raise _Stopped("watchdog", f"no status from the robot for {age * 1e3:.1f} ms after "

@@ -20,9 +20,11 @@ counted by the caller; it never reaches a system.
 
 from __future__ import annotations
 
+import ipaddress
 import struct
 import time
 from dataclasses import dataclass
+from urllib.parse import parse_qs, urlsplit
 
 from drake import lcmt_iiwa_command, lcmt_iiwa_status, lcmt_panda_command, lcmt_panda_status
 from pydrake.lcm import DrakeLcm
@@ -49,6 +51,65 @@ class WrongJointCount(Refused):
     """A message of the right type for another joint count."""
 
 
+# LCM's longest channel name (lcm.h: LCM_MAX_CHANNEL_NAME_LENGTH).
+MAX_CHANNEL_LENGTH = 63
+# The query options of an udpm:// URL LCM reads (lcm_udpm.c).
+_UDPM_OPTIONS = {"ttl", "recv_buf_size"}
+
+
+def check_lcm_url(url: str) -> str:
+    """``url`` if it is one the lab can use: ``memq://``, or ``udpm://GROUP:PORT`` with a
+    multicast IPv4 group (224.0.0.0 to 239.255.255.255), a port from 1 to 65535 and only
+    LCM's options (``ttl`` 0 to 255, ``recv_buf_size`` a positive whole number).
+
+    Raises:
+        ValueError: one line naming what is wrong (Drake's LCM would accept some of these and
+            listen where no robot talks).
+    """
+    if url == "memq://":
+        return url
+    try:
+        parts = urlsplit(url)
+        host, port = parts.hostname, parts.port
+    except ValueError as error:
+        raise ValueError(f"the LCM URL {url!r} is not a URL: {error}") from None
+    if parts.scheme != "udpm":
+        raise ValueError(f"the LCM URL {url!r} must be udpm://GROUP:PORT?ttl=0 or memq://")
+    try:
+        group = ipaddress.IPv4Address(host or "")
+    except ValueError:
+        raise ValueError(f"the LCM URL {url!r} must name a multicast IPv4 group (such as "
+                         f"239.241.129.92); got {host!r}") from None
+    if not group.is_multicast:
+        raise ValueError(f"the LCM URL {url!r} names {group}, not a multicast group "
+                         f"(224.0.0.0 to 239.255.255.255)")
+    if port is None or not 1 <= port <= 65535:
+        raise ValueError(f"the LCM URL {url!r} needs a port from 1 to 65535")
+    options = parse_qs(parts.query, keep_blank_values=True)
+    for name, values in options.items():
+        if name not in _UDPM_OPTIONS:
+            raise ValueError(f"the LCM URL {url!r} has the option {name!r}; LCM reads only "
+                             f"{', '.join(sorted(_UDPM_OPTIONS))}")
+        value = values[-1]
+        limit = 255 if name == "ttl" else 1 << 30
+        if not (value.isdigit() and (0 if name == "ttl" else 1) <= int(value) <= limit):
+            raise ValueError(f"the LCM URL {url!r}: {name} must be a whole number from "
+                             f"{0 if name == 'ttl' else 1} to {limit}; got {value!r}")
+    return url
+
+
+def check_channel(name: str, what: str) -> str:
+    """``name`` if LCM can use it as a channel (1 to 63 printable characters).
+
+    Raises:
+        ValueError: one line naming ``what`` (the status or command channel).
+    """
+    if not name or len(name) > MAX_CHANNEL_LENGTH or not name.isprintable():
+        raise ValueError(f"the {what} channel must be 1 to {MAX_CHANNEL_LENGTH} printable "
+                         f"characters; got {name[:80]!r}" + ("..." if len(name) > 80 else ""))
+    return name
+
+
 def open_lcm(url: str) -> DrakeLcm:
     """Drake's LCM at ``url`` (``udpm://``, ``memq://``, ``file://PATH?mode=w`` for a log).
 
@@ -63,10 +124,20 @@ def open_lcm(url: str) -> DrakeLcm:
 
 
 def _decode(kind, data: bytes):
+    """Drake's Python message of ``kind`` in ``data``, all of it (Drake's C++ serializer
+    refuses bytes after the message, so they are refused here).
+
+    Raises:
+        Refused: the bytes are not one such message.
+    """
     try:
-        return kind.decode(data)
+        message = kind.decode(data)
+        size = len(message.encode())
     except (ValueError, struct.error, OverflowError, MemoryError):
         raise Refused(f"not an {kind.__name__} ({len(data)} bytes)") from None
+    if size != len(data):
+        raise Refused(f"an {kind.__name__} with {len(data) - size} bytes after it")
+    return message
 
 
 @dataclass(frozen=True)
@@ -201,28 +272,42 @@ def messages_of(name: str) -> Messages:
     return {"iiwa": IIWA, "panda": PANDA}[name]
 
 
-class Inbox:
-    """The newest datagram of one channel as it arrives (``DrakeLcm.Subscribe``), when it
-    arrived (``time.perf_counter``) and how many came in all."""
+class CheckedInbox:
+    """The newest datagram of one channel that passes the gate (``check(data)`` returns the
+    message or raises ``Refused``), as it arrives: a datagram that does not pass is counted
+    and never hides the good one before it. Also when it arrived (``time.perf_counter``),
+    how many passed, how many were refused, and the first refusal (with the message that
+    passed before it, None if none had)."""
 
-    def __init__(self, lcm, channel: str):
+    def __init__(self, lcm, channel: str, check):
         self.data: bytes | None = None
+        self.message = None
         self.arrived = 0.0
-        self.count = 0
-        self.taken = 0
+        self.count = self.taken = self.refused = 0
+        self.first_refusal: tuple | None = None
+        self.last_refusal: Refused | None = None
+        self._check = check
         lcm.Subscribe(channel, self._on_message)
 
     def _on_message(self, data) -> None:
-        self.data = bytes(data)
-        self.arrived = time.perf_counter()
+        data = bytes(data)
+        try:
+            message = self._check(data)
+        except Refused as refusal:
+            self.refused += 1
+            self.last_refusal = refusal
+            if self.first_refusal is None:
+                self.first_refusal = (self.message, refusal)
+            return
+        self.data, self.message, self.arrived = data, message, time.perf_counter()
         self.count += 1
 
-    def take(self) -> bytes | None:
-        """The newest datagram not taken yet, or None."""
+    def take(self):
+        """The newest message that passed and was not taken yet, or None."""
         if self.count == self.taken:
             return None
         self.taken = self.count
-        return self.data
+        return self.message
 
 
 def drain(lcm, timeout_ms: int = 0) -> int:

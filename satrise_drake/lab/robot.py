@@ -24,7 +24,14 @@ from pydrake.systems.analysis import Simulator
 from satrise_drake.assembly.driver import DEFAULT_LCM_URL
 from satrise_drake.assembly.experiment import attach_payload, set_initial_state, set_payload
 from satrise_drake.assembly.scenario import Scenario
-from satrise_drake.lab.messages import Inbox, Refused, drain, open_lcm
+from satrise_drake.lab.messages import (
+    CheckedInbox,
+    Refused,
+    check_channel,
+    check_lcm_url,
+    drain,
+    open_lcm,
+)
 from satrise_drake.lab.realtime import StopSignals, collector_paused, wait_until
 from satrise_drake.lab.robot_side import Robot, build_robot
 from satrise_drake.runs.integration import choose_integration
@@ -99,17 +106,20 @@ class RobotRun:
     def offer(self, data: bytes) -> bool:
         """Hands a datagram of the command channel to the receiver if it passes the gate
         (``lab.messages``); else counts it refused (``last_refusal`` says why)."""
-        messages, n = self.robot.messages, self.robot.num_joints
         try:
-            message = messages.check_command(data, n)
+            message = self.robot.messages.check_command(data, self.robot.num_joints)
         except Refused as refusal:
             self.refused += 1
             self.last_refusal = str(refusal)
             return False
-        self._command.FixValue(self.context, messages.command_value(message))
+        self.accept(message)
+        return True
+
+    def accept(self, message) -> None:
+        """Hands a command that passed the gate to the receiver."""
+        self._command.FixValue(self.context, self.robot.messages.command_value(message))
         self.accepted += 1
         self._commands.FixValue(self.context, [float(self.accepted)])
-        return True
 
     def advance(self, t: float) -> None:
         """Advances to ``t``; a payload attached later than the start is attached on the
@@ -139,12 +149,15 @@ def run_robot(scenario: Scenario, *, lcm_url: str = DEFAULT_LCM_URL,
     Raises:
         ValueError: one line, for a scenario without a control period or a bad LCM URL.
     """
-    lcm = lcm if lcm is not None else open_lcm(lcm_url)
+    lcm = lcm if lcm is not None else open_lcm(check_lcm_url(lcm_url))
     status_channel, command_channel = channels or scenario.driver.channels()
+    check_channel(status_channel, "status")
+    check_channel(command_channel, "command")
     robot = build_robot(scenario, hold_off_s=hold_off_s)
     period = robot.period_s
     run = RobotRun(robot, scenario)
-    inbox = Inbox(lcm, command_channel)
+    messages, n = robot.messages, robot.num_joints
+    inbox = CheckedInbox(lcm, command_channel, lambda data: messages.check_command(data, n))
     holds = []
     said = ["zero torque"]
 
@@ -172,10 +185,13 @@ def run_robot(scenario: Scenario, *, lcm_url: str = DEFAULT_LCM_URL,
                 statuses += 1
                 if (k + 1) * period > duration_s + 1e-9:
                     break
+                refused = inbox.refused
                 drain(lcm)
-                data = inbox.take()
-                if data is not None and not run.offer(data):
-                    say(k * period, f"refusing commands: {run.last_refusal}")
+                command = inbox.take()
+                if command is not None:
+                    run.accept(command)
+                if inbox.refused > refused:
+                    say(k * period, f"refusing commands: {inbox.last_refusal}")
                 k += 1
                 run.advance(k * period)
                 state = robot.guard.guard_state(run.guard_context)
@@ -191,7 +207,7 @@ def run_robot(scenario: Scenario, *, lcm_url: str = DEFAULT_LCM_URL,
     return RobotReport(
         scenario=scenario.name, period_s=period, duration_s=t, wall_time_s=wall,
         real_time_factor=t / wall if wall > 0 else math.inf,
-        statuses=statuses, overruns=overruns, commands=inbox.count,
-        refused_datagrams=run.refused,
+        statuses=statuses, overruns=overruns, commands=inbox.count + inbox.refused,
+        refused_datagrams=inbox.refused,
         fresh=counts.fresh, stale=counts.stale, held_off=counts.held_off,
         rejected=counts.rejected, clamped=counts.clamped, holds=holds, stopped=stopped)

@@ -28,14 +28,19 @@ LOGGED = ("q", "qdot", "q_desired", "qdot_desired", "u", "tau", "tau_applied")
 
 
 class ClockWentBack(ValueError):
-    """A status older than the one before it: a restarted robot is a new run."""
+    """A status older than the one before it (a restarted robot is a new run), or one whose
+    clock jumped ahead by more than a run can have waited for it."""
+
+# The longest jump of the robot's clock between two statuses a sampler follows [s] (drive
+# bounds it by its watchdog): the law samples once per control period of the jump.
+MAX_GAP_S = 1.0
 
 
 class Sampler:
     """Samples ``side`` (``lab.controller_side``) at each status, for at most ``samples``
     statuses, and keeps the log."""
 
-    def __init__(self, side: DriveController, samples: int):
+    def __init__(self, side: DriveController, samples: int, max_gap_s: float = MAX_GAP_S):
         self.side, self.n, self.period = side, side.num_joints, side.period_s
         self.status_period = side.status_period_s
         diagram = self._diagram = side.diagram
@@ -55,6 +60,7 @@ class Sampler:
         self.k = 0
         self.missed = 0
         self._start_utime = self._previous_utime = None
+        self.max_gap_s = max_gap_s
 
     def time_of(self, utime: int) -> float:
         """A status's time on the run's clock (from the first status) [s]."""
@@ -82,6 +88,10 @@ class Sampler:
                                 f"{utime} us: a restarted robot is a new run)")
         else:
             elapsed = (utime - self._previous_utime) * 1e-6
+            if elapsed > self.max_gap_s:
+                raise ClockWentBack(f"the robot's clock jumped {elapsed:.6g} s ahead (from "
+                                    f"{self._previous_utime} to {utime} us; at most "
+                                    f"{self.max_gap_s:g} s between statuses is followed)")
             gap = max(1, round(elapsed / period))
             self.missed += max(0, round(elapsed / self.status_period) - 1)
         self._previous_utime = utime
@@ -140,6 +150,10 @@ class Timing:
     # The law's sample period and the period statuses are expected at.
     period_s: float
     expected_status_period_s: float | None = None
+    # Datagrams on the status channel refused (not a status of the robot's joints), and the
+    # first one: when and why.
+    refused_statuses: int = 0
+    first_refused: str = ""
 
     def summary(self) -> dict:
         def stats(values):
@@ -155,6 +169,8 @@ class Timing:
                 "status_period_s": stats(self.status_period_s),
                 "status_to_command_s": stats(self.status_to_command_s),
                 "compute_s": stats(self.compute_s), "missed_statuses": self.missed,
+                "refused_statuses": self.refused_statuses,
+                "first_refused_status": self.first_refused or None,
                 "late_samples": late}
 
 
