@@ -8,6 +8,7 @@ defaults (those are covered in ``test_drive_memq.py`` and ``test_command_guard.p
 
 import json
 import math
+import os
 import re
 import signal
 import subprocess
@@ -280,3 +281,46 @@ def test_sigint_of_drive_sends_zero_torque_and_exits_130(tmp_path):
         stop(robot_process)
     timing = json.loads((tmp_path / "driven" / "timing.json").read_text())
     assert timing["stop"]["reason"] == "interrupted" and not timing["stop"]["fault"]
+
+
+def test_the_robot_child_dies_with_drive_killed_by_sigkill(tmp_path):
+    """kill -9 of ``drive --with-robot`` leaves no robot running: the kernel stops the child
+    (PR_SET_PDEATHSIG) and it ends as on SIGTERM."""
+    driver = subprocess.Popen(
+        [*COMMAND, "drive", "--with-robot", *SCENARIO, "--duration", "60", "--out",
+         str(tmp_path / "driven"), "--quiet"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    child = None
+    try:
+        deadline = time.monotonic() + TIMEOUT
+        while child is None:  # the robot child, once it runs the package's robot command
+            assert time.monotonic() < deadline and driver.poll() is None
+            children = subprocess.run(["pgrep", "-P", str(driver.pid)], check=False,
+                                      capture_output=True, text=True).stdout.split()
+            for pid in children:
+                try:
+                    with open(f"/proc/{pid}/cmdline", "rb") as f:
+                        if b"robot" in f.read().split(b"\0"):
+                            child = int(pid)
+                except FileNotFoundError:
+                    pass
+            time.sleep(0.05)
+        driver.kill()
+        driver.wait(timeout=TIMEOUT)
+        deadline = time.monotonic() + TIMEOUT
+        while os.path.exists(f"/proc/{child}") and not _zombie(child):
+            assert time.monotonic() < deadline, "the robot child outlived its parent"
+            time.sleep(0.05)
+    finally:
+        if driver.poll() is None:
+            driver.kill()
+        if child is not None and os.path.exists(f"/proc/{child}"):
+            os.kill(child, signal.SIGKILL)
+
+
+def _zombie(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split(")")[-1].split()[0] == "Z"
+    except FileNotFoundError:
+        return False

@@ -4,6 +4,7 @@ the drain, the status count after an interrupt, an unexpected error's zero torqu
 start, the joint limits. In one process (``memq://``); no wall-clock time is asserted."""
 
 import math
+import re
 import struct
 
 import numpy as np
@@ -372,3 +373,41 @@ def test_a_bad_datagram_after_a_good_command_never_hides_it(monkeypatch):
     assert any(c.startswith("refusing commands: ") for c in changes)
     applied = [s.joint_torque_measured for s in listener.collect()[2:]]
     assert all(np.allclose(a, [3.0, -1.0]) for a in applied)
+
+
+def test_a_clock_that_jumps_far_ahead_stops_the_run_at_once():
+    """A status whose utime jumps by 1e12 us: not a billion samples of catching up, a stop
+    (zero torque) naming the jump."""
+    lcm = DrakeLcm("memq://")
+    utimes = [k * 1000 for k in range(300)]
+    utimes[20] = utimes[19] + 10**12
+    robot = ScriptedRobot(lcm, *states(300), utimes=utimes)
+    result = drive_scripted(robot, lcm)
+    robot.collect()
+    assert result.stop.reason == "clock went back" and result.stop.fault
+    assert "jumped 1e+06 s ahead" in result.stop.detail
+    assert result.run.stats["samples"] == 20
+    assert np.all(robot.commands[-1][1] == 0.0)
+
+
+@pytest.mark.parametrize("options, match", [
+    (["--lcm-url", "bogus://x"], "must be udpm://GROUP:PORT"),
+    (["--lcm-url", "udpm://nonsense"], "must name a multicast IPv4 group"),
+    (["--lcm-url", "udpm://239.1.2.3:99999?ttl=0"], "Port out of range"),
+    (["--lcm-url", "udpm://10.1.2.3:2000?ttl=0"], "not a multicast group"),
+    (["--lcm-url", "udpm://239.1.2.3:2000?ttl=abc"], "ttl must be a whole number"),
+    (["--status-channel", ""], "the status channel must be 1 to 63 printable"),
+    (["--command-channel", "C" * 300], "the command channel must be 1 to 63 printable"),
+    (["--period", "1e300"], "status period is at most|Nyquist"),
+])
+@pytest.mark.parametrize("command", ["robot", "drive"])
+def test_lab_options_that_cannot_work_are_refused_up_front(command, options, match, capsys,
+                                                          tmp_path):
+    from satrise_drake.cli import main
+
+    # A robot that took the options would stop after 50 ms of its clock.
+    extra = ["--out", str(tmp_path / "out")] if command == "drive" else ["--duration", "0.05"]
+    code = main([command, "--scenario", "paper-experiment-hardware", *options, *extra])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and re.search(match, err[0]), err
+    assert not (tmp_path / "out").exists()

@@ -27,6 +27,8 @@ CONTROL_MODES = ("torque_only",)
 STOP_REPEATS = 3
 # How long the first status may take to come [s] (a robot starting up).
 STARTUP_TIMEOUT_S = 30.0
+# The longest status period a driver may have [s] (a driver reports many times a second).
+MAX_STATUS_PERIOD_S = 1.0
 # Before the first command the measured pose is within this of the run's start [deg].
 START_TOLERANCE_DEG = 2.0
 
@@ -65,6 +67,23 @@ class DriverConfig:
         """Whether the controller adds its own ``g_hat(q)``: the scenario asks for gravity
         feedforward and the driver does not compensate gravity itself."""
         return gravity_feedforward and not self.gravity_compensation
+
+
+def check_driven(driver: DriverConfig, control_period_s: float) -> float:
+    """The status period of a driven run (``robot``, ``drive``) of a scenario sampled every
+    ``control_period_s``.
+
+    Raises:
+        ValueError: one line: a continuous scenario, or a period no driver has.
+    """
+    if control_period_s <= 0:
+        raise ValueError("a driven run needs a control period: set the scenario's "
+                         "'control_period_s' (0.001 for 1 kHz)")
+    period = driver.status_period_s(control_period_s)
+    if period > MAX_STATUS_PERIOD_S:
+        raise ValueError(f"a driver's status period is at most {MAX_STATUS_PERIOD_S:g} s; got "
+                         f"{period:g} s (control_period_s or driver.lcm_status_period)")
+    return period
 
 
 def check_driver(driver: DriverConfig, control_period_s: float) -> None:

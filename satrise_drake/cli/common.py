@@ -230,8 +230,14 @@ def lcm_settings(args, scenario: Scenario, url: str | None = None):
     channels of ``scenario``'s driver where they give none)."""
     status, command = scenario.driver.channels()
     return DriveSettings(lcm_url=check_lcm_url(args.lcm_url or url or DEFAULT_LCM_URL),
-                         channels=(check_channel(args.status_channel or status, "status"),
-                                   check_channel(args.command_channel or command, "command")))
+                         channels=(check_channel(_given(args.status_channel, status), "status"),
+                                   check_channel(_given(args.command_channel, command),
+                                                 "command")))
+
+
+def _given(value, default):
+    """An option's value as given (an empty one too), else ``default``."""
+    return default if value is None else value
 
 
 def with_period(args, scenario: Scenario) -> Scenario:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import collections
 import contextlib
+import ctypes
 import dataclasses
 import json
 import os
@@ -23,6 +24,7 @@ from satrise_drake.cli.common import (
     info,
     lcm_options,
     lcm_settings,
+    max_duration,
     out_option,
     positive_float,
     quiet,
@@ -50,6 +52,7 @@ def add_parser(commands):
     scenario_option(command)
     controller_option(command)
     run_window(command)
+    max_duration(command)
     scenario_changes(command)
     lcm_options(command)
     command.add_argument("--watchdog", type=positive_float, default=None, metavar="S",
@@ -95,14 +98,15 @@ def robot_child(args, url: str, report: str):
                "--lcm-url", url, "--report", report, "--quiet"]
     for flag, value in (("--status-channel", args.status_channel),
                         ("--command-channel", args.command_channel)):
-        if value:
+        if value is not None:
             command += [flag, value]
     for path, value in getattr(args, "set", None) or []:
         command += ["--set", f"{path}={yaml_text(value)}"]
     if args.period is not None:
         command += ["--period", repr(args.period)]
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                               text=True, errors="replace")
+                               text=True, errors="replace",
+                               preexec_fn=_dies_with(os.getpid()))  # noqa: PLW1509 (see it)
     child = RobotChild(process, collections.deque(maxlen=5))
     # Its standard error read as it comes (a pipe left unread would stop a robot that says
     # much, its hold-offs on a loaded machine), the last lines kept for an error's detail.
@@ -118,6 +122,23 @@ def robot_child(args, url: str, report: str):
         except subprocess.TimeoutExpired:
             process.kill()
             process.wait()
+
+
+def _dies_with(parent: int):
+    """What the robot child runs before it starts (between fork and exec, so only a bound C
+    call and ``getppid``: nothing that takes a lock): the kernel sends it SIGTERM when its
+    parent dies, also by kill -9 (Linux's ``PR_SET_PDEATHSIG``; elsewhere nothing), and it
+    ends at once if the parent died already."""
+    try:
+        prctl = ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):
+        return None
+
+    def arm() -> None:
+        prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+        if os.getppid() != parent:
+            os._exit(1)
+    return arm
 
 
 def private_url() -> str:

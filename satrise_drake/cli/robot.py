@@ -6,10 +6,12 @@ from __future__ import annotations
 import json
 import sys
 
+from satrise_drake.assembly.limits import check_duration
 from satrise_drake.cli.common import (
     info,
     lcm_options,
     lcm_settings,
+    max_duration,
     positive_float,
     quiet,
     scenario_changes,
@@ -26,6 +28,7 @@ def add_parser(commands):
         "robot", help="a scenario's arm in wall-clock time behind Drake's driver messages")
     scenario_option(command)
     scenario_changes(command)
+    max_duration(command)
     lcm_options(command)
     command.add_argument("--hold-off", type=positive_float, default=None, metavar="S",
                          help="with no command for this long, apply zero torque (default the "
@@ -62,7 +65,8 @@ def run(args) -> int:
 
     report = run_robot(scenario, lcm_url=settings.lcm_url, channels=settings.channels,
                        hold_off_s=args.hold_off,
-                       duration_s=args.duration if args.duration else float("inf"),
+                       duration_s=(check_duration(args.duration, "the robot's --duration")
+                                   if args.duration else float("inf")),
                        on_ready=ready, on_change=change)
     if report_path:
         atomic_write_text(report_path, json.dumps(report.to_dict(), indent=2) + "\n")

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Multiplexer
 
+from satrise_drake.assembly.driver import check_driven
 from satrise_drake.assembly.experiment import controller_block, with_controller_block
 from satrise_drake.assembly.loop import add_torque_path
 from satrise_drake.assembly.registry import controller_spec
@@ -65,9 +66,7 @@ def build_drive_controller(scenario: Scenario, controller: str) -> DriveControll
     Raises:
         ValueError: the scenario is continuous, or the controller does not apply.
     """
-    if scenario.control_period_s <= 0:
-        raise ValueError("driving a robot needs a control period: set the scenario's "
-                         "'control_period_s' (0.001 for 1 kHz)")
+    check_driven(scenario.driver, scenario.control_period_s)
     s = with_controller_block(scenario, controller)
     spec = controller_spec(controller)
     block, _ = controller_block(s, controller)

@@ -35,6 +35,7 @@ from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer
 
+from satrise_drake.assembly.driver import check_driven
 from satrise_drake.assembly.experiment import make_disturbance, make_sensors
 from satrise_drake.assembly.loop import add_applied_forces, add_sensor_chain, to_actuation
 from satrise_drake.assembly.scenario import Scenario
@@ -82,11 +83,8 @@ def build_robot(scenario: Scenario, *, hold_off_s: float | None = None) -> Robot
     Raises:
         ValueError: the scenario is continuous (a robot's driver has a period).
     """
-    if scenario.control_period_s <= 0:
-        raise ValueError("the robot needs a control period: set the scenario's "
-                         "'control_period_s' (0.001 for 1 kHz)")
     driver = scenario.driver
-    period = driver.status_period_s(scenario.control_period_s)
+    period = check_driven(driver, scenario.control_period_s)
     messages = messages_of(driver.messages)
     builder = DiagramBuilder()
     plant = scenario.load_arm(builder)
