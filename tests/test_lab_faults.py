@@ -411,3 +411,71 @@ def test_lab_options_that_cannot_work_are_refused_up_front(command, options, mat
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and re.search(match, err[0]), err
     assert not (tmp_path / "out").exists()
+
+
+def test_a_log_cut_inside_an_event_replays_every_whole_event_and_says_where(tmp_path):
+    lcm = DrakeLcm("memq://")
+    robot = ScriptedRobot(lcm, *states(101))
+    log_file = tmp_path / "run.lcmlog"
+    drive_scripted(robot, lcm, duration=0.1, lcm_log=str(log_file))
+    whole = replay(started_from(scenario(0.1), robot.q[0]), "saturated-rise", str(log_file))
+    data = log_file.read_bytes()
+    events = list(read_events(str(log_file)))
+    log_file.write_bytes(data[:-7])  # the writer killed inside the last event
+    cut = replay(started_from(scenario(0.1), robot.q[0]), "saturated-rise", str(log_file))
+    last = events[-1]
+    assert cut.cut_at_byte == len(data) - (28 + len(last.channel) + len(last.data))
+    assert whole.cut_at_byte is None
+    # The cut event is the last stop command: every status replayed.
+    assert cut.run.stats["samples"] == whole.run.stats["samples"] == 101
+
+
+def cli(*arguments):
+    from satrise_drake.cli import main
+
+    return main(list(arguments))
+
+
+def test_the_lab_never_replaces_a_file_it_did_not_write(tmp_path, capsys):
+    import os
+
+    mine = tmp_path / "notes.txt"
+    mine.write_text("a user's notes\n")
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    for target, why in ((mine, "exists and satrise-drake did not write it"),
+                        (fifo, "exists and is not a regular file")):
+        assert cli("drive", "--scenario", "paper-experiment-hardware", "--lcm-log", str(target),
+                   "--out", str(tmp_path / "out")) == 2
+        assert why in capsys.readouterr().err
+        assert cli("robot", "--scenario", "paper-experiment-hardware", "--report", str(target),
+                   "--duration", "0.01") == 2
+        assert why in capsys.readouterr().err
+    assert mine.read_text() == "a user's notes\n" and not (tmp_path / "out").exists()
+
+
+def test_the_robots_own_report_is_replaced_and_a_name_with_a_query_is_a_name(tmp_path, capsys):
+    report = tmp_path / "robot?mode=w.json"
+    for _ in range(2):  # the second run replaces the first's report
+        assert cli("robot", "--scenario", "paper-experiment-hardware", "--lcm-url", "memq://",
+                   "--report", str(report), "--duration", "0.01", "--quiet") == 0
+        capsys.readouterr()
+        assert '"written_by": "satrise-drake robot"' in report.read_text()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["robot?mode=w.json"]
+
+
+def test_drives_own_log_is_known_and_a_log_path_with_a_query_is_written_as_named(tmp_path):
+    from satrise_drake.cli.drive import place_file
+    from satrise_drake.lab.lcm_log import written_by_drive
+
+    lcm = DrakeLcm("memq://")
+    robot = ScriptedRobot(lcm, *states(21))
+    staged = tmp_path / "staged.lcmlog"
+    drive_scripted(robot, lcm, duration=0.02, lcm_log=str(staged))
+    assert written_by_drive(str(staged))
+    target = tmp_path / "run?mode=w.lcmlog"
+    place_file(str(staged), str(target))
+    assert target.read_bytes() == staged.read_bytes()
+    other = tmp_path / "other.lcmlog"
+    other.write_bytes(b"\xed\xa1\xda\x01" + b"\x00" * 40)
+    assert not written_by_drive(str(other))

@@ -36,9 +36,15 @@ from satrise_drake.cli.common import (
     yaml_text,
 )
 from satrise_drake.lab.drive import START_MODES, RobotLost, drive
+from satrise_drake.lab.lcm_log import written_by_drive
 from satrise_drake.lab.lockstep import lockstep
 from satrise_drake.lab.replay import replay
-from satrise_drake.outputs.files import check_output_file, check_output_path, output_lock
+from satrise_drake.outputs.files import (
+    check_output_path,
+    check_replaceable_file,
+    output_lock,
+    place_file,
+)
 from satrise_drake.outputs.report import write_run
 from satrise_drake.outputs.timing import write_timing
 
@@ -154,15 +160,19 @@ def run(args) -> int:
     if args.lockstep:
         return run_lockstep(args)
     out = check_output_path(args.out)
-    log_file = check_output_file(args.lcm_log, "LCM log file") if args.lcm_log else ""
+    log_file = (check_replaceable_file(args.lcm_log, "LCM log file", written_by_drive)
+                if args.lcm_log else "")
     scenario = with_period(args, scenario_of(args))
     settings = lcm_settings(args, scenario, private_url() if args.with_robot else None)
-    settings.watchdog_s, settings.lcm_log, settings.start = args.watchdog, log_file, args.start
+    settings.watchdog_s, settings.start = args.watchdog, args.start
     if args.start_tolerance is not None:
         settings.start_tolerance_deg = args.start_tolerance
     robot = None
     with output_lock(out), tempfile.TemporaryDirectory() as scratch:
         report = os.path.join(scratch, "robot.json")
+        # The log is written in the scratch folder (a name Drake's file:// URL can take) and
+        # put in place when the run ends, however it ends: a user's file is never touched.
+        settings.lcm_log = os.path.join(scratch, "run.lcmlog") if log_file else ""
         with (robot_child(args, settings.lcm_url, report) if args.with_robot
               else contextlib.nullcontext()) as child:
             try:
@@ -171,6 +181,8 @@ def run(args) -> int:
             except RobotLost as lost:
                 info(f"error: {lost}{child_detail(child)}")
                 return 1
+            if log_file:  # the run's log, however the run ended
+                place_file(settings.lcm_log, log_file)
             # Before the block stops the robot child: had it ended on its own?
             detail = child_detail(child)
         if args.with_robot and os.path.isfile(report):
@@ -245,8 +257,12 @@ def run_replay(args) -> int:
                 "status_channel": settings.channels[0],
                 "command_channel": settings.channels[1],
                 "commands_compared": result.commands_compared,
+                "log_cut_at_byte": result.cut_at_byte,
                 "max_command_difference_nm": result.max_command_difference_nm}))
     print(json.dumps(result.run.summary.to_dict(), indent=2))
+    if result.cut_at_byte is not None:
+        info(f"note: the log ends inside an event at byte {result.cut_at_byte} (its writer "
+             f"was stopped): replayed every whole event before it")
     if not args.quiet:
         info(f"replayed {result.run.stats['samples']} statuses; {result.commands_compared} "
              f"commands compared, the largest difference {result.max_command_difference_nm:.3g} "

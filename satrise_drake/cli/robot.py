@@ -20,7 +20,7 @@ from satrise_drake.cli.common import (
     with_period,
 )
 from satrise_drake.lab.robot import run_robot
-from satrise_drake.outputs.files import atomic_write_text, check_output_file
+from satrise_drake.outputs.files import atomic_write_text, check_replaceable_file
 
 
 def add_parser(commands):
@@ -43,8 +43,18 @@ def add_parser(commands):
     return command
 
 
+def _robot_report(path: str) -> bool:
+    """Whether ``path`` is a report ``robot`` wrote."""
+    try:
+        with open(path) as f:
+            return json.load(f).get("written_by") == "satrise-drake robot"
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
 def run(args) -> int:
-    report_path = check_output_file(args.report, "report file") if args.report else None
+    report_path = (check_replaceable_file(args.report, "report file", _robot_report)
+                   if args.report else None)
     scenario = with_period(args, scenario_of(args, window=False))
     settings = lcm_settings(args, scenario)
     driver = scenario.driver

@@ -45,6 +45,7 @@ from satrise_drake.assembly.driver import (
 from satrise_drake.assembly.limits import LIMITS
 from satrise_drake.assembly.scenario import Scenario, validate_scenario
 from satrise_drake.lab.controller_side import build_drive_controller
+from satrise_drake.lab.lcm_log import MARKER, MARKER_CHANNEL
 from satrise_drake.lab.messages import (
     CheckedInbox,
     WrongJointCount,
@@ -150,6 +151,8 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
     for channel, what in ((status_channel, "status"), (command_channel, "command")):
         check_channel(channel, what)
     record = open_lcm(f"file://{settings.lcm_log}?mode=w") if settings.lcm_log else None
+    if record is not None:  # the log's first event says whose it is (lab.lcm_log)
+        record.Publish(MARKER_CHANNEL, MARKER)
     messages = side.messages
     inbox = CheckedInbox(lcm, status_channel, lambda data: messages.check_status(data, n))
     if on_listening is not None:

@@ -21,7 +21,7 @@ import numpy as np
 
 from satrise_drake.assembly.scenario import Scenario
 from satrise_drake.lab.controller_side import build_drive_controller
-from satrise_drake.lab.lcm_log import read_events
+from satrise_drake.lab.lcm_log import read_log
 from satrise_drake.lab.messages import Refused
 from satrise_drake.lab.sampler import Sampler, Timing
 from satrise_drake.runs.run import Run
@@ -35,6 +35,9 @@ class Replay:
     # them and the torque the replay computed for that status [N m].
     commands_compared: int
     max_command_difference_nm: float
+    # A log cut inside an event (its writer killed): the byte where the cut event starts;
+    # every whole event before it was replayed. None: the log is whole.
+    cut_at_byte: int | None = None
 
 
 def replay(scenario: Scenario, controller: str, path: str, *,
@@ -50,7 +53,7 @@ def replay(scenario: Scenario, controller: str, path: str, *,
     status_channel, command_channel = channels or side.scenario.driver.channels()
     messages, n = side.messages, side.num_joints
     try:
-        events = list(read_events(path))
+        events, cut = read_log(path)
     except OSError as error:
         raise ValueError(f"cannot read the LCM log {path!r}: {error.strerror}") from None
     statuses, commands = [], {}
@@ -92,4 +95,4 @@ def replay(scenario: Scenario, controller: str, path: str, *,
     run = sampler.run(time.perf_counter() - start)
     timing = Timing(periods, latency, compute, sampler.missed, side.period_s,
                     side.status_period_s)
-    return Replay(run, timing, compared, difference)
+    return Replay(run, timing, compared, difference, cut)

@@ -66,6 +66,8 @@ class RobotReport:
     holds: list = field(default_factory=list)
     # Why it stopped: "duration" or "interrupted".
     stopped: str = "duration"
+    # How a report is known as the package's own (an existing file is replaced only then).
+    written_by: str = "satrise-drake robot"
 
     def to_dict(self) -> dict:
         return asdict(self)

@@ -124,6 +124,33 @@ def check_output_file(path: str, what: str = "output file", *,
     return target
 
 
+def check_replaceable_file(path: str, what: str, ours) -> str:
+    """``check_output_file``, and where ``path`` exists: refused unless it is a regular file
+    that ``ours(path)`` recognises as one satrise-drake wrote (a FIFO, a device or a user's
+    file is never opened for writing).
+
+    Raises:
+        ValueError: one line naming the path and the problem.
+    """
+    target = check_output_file(path, what)
+    if os.path.lexists(target):
+        if not os.path.isfile(target) or os.path.islink(target):
+            raise ValueError(f"{what} {shown(target)} exists and is not a regular file (a FIFO, "
+                             "a device or a link); give a new name")
+        if not ours(target):
+            raise ValueError(f"{what} {shown(target)} exists and satrise-drake did not write "
+                             "it; give a new name or remove it")
+    return target
+
+
+def place_file(source: str, path: str) -> int:
+    """Puts the finished file ``source`` (any folder) at ``path`` at once (``atomic_file``:
+    a reader sees the old file or the new); returns its size in bytes."""
+    with atomic_file(path) as tmp:
+        shutil.copyfile(source, tmp)
+    return os.path.getsize(resolved(path, "output file"))
+
+
 def foreign_files(folder: str) -> str:
     """Why ``folder`` is not the package's to replace, as a clause (``"holds ..."``), or
     ``""`` when it is: empty, or holding the marker and nothing the marker does not name."""
