@@ -479,3 +479,55 @@ def test_drives_own_log_is_known_and_a_log_path_with_a_query_is_written_as_named
     other = tmp_path / "other.lcmlog"
     other.write_bytes(b"\xed\xa1\xda\x01" + b"\x00" * 40)
     assert not written_by_drive(str(other))
+
+
+class Intruder(ScriptedRobot):
+    """A robot on whose bus another controller sends a command after status ``at``."""
+
+    def __init__(self, *args, at, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.at = at
+
+    def publish_next(self):
+        super().publish_next()
+        if self.sent == self.at:
+            self.lcm.Publish(COMMAND_CHANNEL, iiwa_command_bytes(0, [5.0, 5.0]))
+
+
+COMMAND_CHANNEL = "IIWA_COMMAND"
+
+
+def test_a_second_controller_on_the_bus_stops_the_run_with_zero_torque():
+    lcm = DrakeLcm("memq://")
+    robot = Intruder(lcm, *states(300), at=30)
+    result = drive_scripted(robot, lcm)
+    robot.collect()
+    assert result.stop.reason == "another controller" and result.stop.fault
+    assert "1 command(s) this controller did not send came on 'IIWA_COMMAND'" in \
+        result.stop.detail
+    assert np.all(robot.commands[-1][1] == 0.0)
+    # Without one, the same run ends at its duration (its own commands are not foreign).
+    lcm = DrakeLcm("memq://")
+    assert drive_scripted(ScriptedRobot(lcm, *states(300)), lcm).stop.reason == "duration"
+
+
+def test_the_robot_says_when_commands_crowd_in_and_applies_none_of_a_flood(monkeypatch):
+    s, listener = robot_scenario(0.03), Listener()
+    ticks, changes = [0], []
+
+    def wait_until(deadline):
+        ticks[0] += 1
+        copies = {5: 2, 12: 300}.get(ticks[0], 1)
+        torque = [9.0, 0.0] if ticks[0] == 12 else [1.0, 0.0]
+        for _ in range(copies):
+            listener.lcm.Publish("IIWA_COMMAND", iiwa_command_bytes(ticks[0] * 1000, torque))
+        return 0.0
+
+    monkeypatch.setattr(robot_module, "wait_until", wait_until)
+    report = run_robot(s, lcm=listener.lcm, duration_s=0.03,
+                       on_change=lambda t, what: changes.append(what))
+    assert report.crowded == 2 and report.flooded == 1
+    assert "2 commands in one period: more than one controller on the bus?" in changes
+    assert "refusing commands: a flood of 300 datagrams in one period" in changes
+    applied = [s.joint_torque_measured[0] for s in listener.collect()]
+    assert 9.0 not in applied  # nothing of the flood reached the joints

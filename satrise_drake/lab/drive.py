@@ -29,6 +29,7 @@ missed (a gap in the robot's clock of more than one status period).
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import math
 import time
@@ -107,6 +108,29 @@ class DriveResult:
     started_from_measured: bool = False
 
 
+class CommandWatch:
+    """The command channel as this controller hears it (LCM delivers a process's own
+    datagrams to it too): a datagram that is not one it sent (a second controller, or
+    commands from anything else) is counted in ``foreign``."""
+
+    def __init__(self, lcm, channel: str):
+        self._sent = collections.Counter()
+        self.foreign = 0
+        lcm.Subscribe(channel, self._on_message)
+
+    def expect(self, data: bytes, copies: int = 1) -> None:
+        self._sent[data] += copies
+
+    def _on_message(self, data) -> None:
+        data = bytes(data)
+        if self._sent[data] > 0:
+            self._sent[data] -= 1
+            if not self._sent[data]:
+                del self._sent[data]
+        else:
+            self.foreign += 1
+
+
 class _Stopped(Exception):
     def __init__(self, reason: str, detail: str):
         super().__init__(detail)
@@ -155,10 +179,12 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
         record.Publish(MARKER_CHANNEL, MARKER)
     messages = side.messages
     inbox = CheckedInbox(lcm, status_channel, lambda data: messages.check_status(data, n))
+    watch = CommandWatch(lcm, command_channel)
     if on_listening is not None:
         on_listening()
 
     def send(data: bytes, repeat: int = 1) -> None:
+        watch.expect(data, repeat)
         for _ in range(repeat):
             lcm.Publish(command_channel, data)
         if record is not None:
@@ -216,6 +242,10 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
                     break
                 previous_arrival = arrival
                 status = _wait_next(lcm, inbox, watchdog, t, status_period, signals)
+                if watch.foreign:
+                    raise _Stopped("another controller", f"{watch.foreign} command(s) this "
+                                   f"controller did not send came on {command_channel!r} by "
+                                   f"t = {t:.3f} s: another controller on the robot's bus")
                 data, arrival = inbox.data, inbox.arrived
         except _Stopped as stopped:
             stop = Stop(stopped.reason, stopped.detail, t, True)

@@ -64,6 +64,11 @@ class RobotReport:
     # Each change of what the robot applies: (time [s], "zero torque", "commanded" or
     # "refusing commands").
     holds: list = field(default_factory=list)
+    # Periods in which more than one command came (one controller sends one per status:
+    # a second controller, or commands sent by something else), and periods of a flood
+    # (more than FLOOD_DATAGRAMS datagrams: none of them applied, so the hold-off runs).
+    crowded: int = 0
+    flooded: int = 0
     # Why it stopped: "duration" or "interrupted".
     stopped: str = "duration"
     # How a report is known as the package's own (an existing file is replaced only then).
@@ -71,6 +76,10 @@ class RobotReport:
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+
+# More datagrams than this on the command channel in one period is a flood: none applied.
+FLOOD_DATAGRAMS = 50
 
 
 class RobotRun:
@@ -170,7 +179,7 @@ def run_robot(scenario: Scenario, *, lcm_url: str = DEFAULT_LCM_URL,
             if on_change is not None:
                 on_change(t, what)
 
-    stopped, k, statuses, overruns = "duration", 0, 0, 0
+    stopped, k, statuses, overruns, crowded, flooded = "duration", 0, 0, 0, 0, 0
     # Before the first status: a collection takes milliseconds; a signal stops it between
     # ticks.
     with collector_paused(), StopSignals() as signals:
@@ -187,11 +196,21 @@ def run_robot(scenario: Scenario, *, lcm_url: str = DEFAULT_LCM_URL,
                 statuses += 1
                 if (k + 1) * period > duration_s + 1e-9:
                     break
-                refused = inbox.refused
+                refused, count = inbox.refused, inbox.count
                 drain(lcm)
                 command = inbox.take()
-                if command is not None:
+                came = inbox.count - count
+                if came + inbox.refused - refused > FLOOD_DATAGRAMS:
+                    flooded += 1
+                    say(k * period, f"refusing commands: a flood of "
+                        f"{came + inbox.refused - refused} datagrams in one period")
+                elif command is not None:
                     run.accept(command)
+                if came > 1:
+                    crowded += 1
+                    if crowded == 1 and on_change is not None:
+                        on_change(k * period, f"{came} commands in one period: more than one "
+                                              "controller on the bus?")
                 if inbox.refused > refused:
                     say(k * period, f"refusing commands: {inbox.last_refusal}")
                 k += 1
@@ -212,4 +231,5 @@ def run_robot(scenario: Scenario, *, lcm_url: str = DEFAULT_LCM_URL,
         statuses=statuses, overruns=overruns, commands=inbox.count + inbox.refused,
         refused_datagrams=inbox.refused,
         fresh=counts.fresh, stale=counts.stale, held_off=counts.held_off,
-        rejected=counts.rejected, clamped=counts.clamped, holds=holds, stopped=stopped)
+        rejected=counts.rejected, clamped=counts.clamped, holds=holds, crowded=crowded,
+        flooded=flooded, stopped=stopped)
