@@ -392,6 +392,7 @@ def test_a_clock_that_jumps_far_ahead_stops_the_run_at_once():
 
 @pytest.mark.parametrize("options, match", [
     (["--lcm-url", "bogus://x"], "must be udpm://GROUP:PORT"),
+    (["--lcm-url", ""], "must be udpm://GROUP:PORT"),
     (["--lcm-url", "udpm://nonsense"], "must name a multicast IPv4 group"),
     (["--lcm-url", "udpm://239.1.2.3:99999?ttl=0"], "Port out of range"),
     (["--lcm-url", "udpm://10.1.2.3:2000?ttl=0"], "not a multicast group"),

@@ -229,7 +229,7 @@ def lcm_settings(args, scenario: Scenario, url: str | None = None):
     """``lab.drive.DriveSettings`` of the LCM options (``url`` when they give none; the
     channels of ``scenario``'s driver where they give none)."""
     status, command = scenario.driver.channels()
-    return DriveSettings(lcm_url=check_lcm_url(args.lcm_url or url or DEFAULT_LCM_URL),
+    return DriveSettings(lcm_url=check_lcm_url(_given(args.lcm_url, url or DEFAULT_LCM_URL)),
                          channels=(check_channel(_given(args.status_channel, status), "status"),
                                    check_channel(_given(args.command_channel, command),
                                                  "command")))
