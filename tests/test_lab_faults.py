@@ -532,3 +532,15 @@ def test_the_robot_says_when_commands_crowd_in_and_applies_none_of_a_flood(monke
     assert "refusing commands: a flood of 300 datagrams in one period" in changes
     applied = [s.joint_torque_measured[0] for s in listener.collect()]
     assert 9.0 not in applied  # nothing of the flood reached the joints
+
+
+def test_statuses_skipped_while_the_controller_fell_behind_are_missed_not_a_fault():
+    """The controller takes the newest status: 35 statuses the robot published while it was
+    busy are counted missed, and the run goes on (a clock that jumps by a second and more
+    than the wall time is a fault; this is not)."""
+    lcm = DrakeLcm("memq://")
+    utimes = [k * 1000 + (35_000 if k >= 20 else 0) for k in range(300)]
+    robot = ScriptedRobot(lcm, *states(300), utimes=utimes)
+    result = drive_scripted(robot, lcm)
+    assert result.stop.reason == "duration"
+    assert result.timing.missed == 35

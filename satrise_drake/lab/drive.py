@@ -56,7 +56,7 @@ from satrise_drake.lab.messages import (
     open_lcm,
 )
 from satrise_drake.lab.realtime import StopSignals, collector_paused
-from satrise_drake.lab.sampler import ClockWentBack, Sampler, Timing, finite
+from satrise_drake.lab.sampler import MAX_GAP_S, ClockWentBack, Sampler, Timing, finite
 from satrise_drake.runs.run import Run
 
 START_MODES = ("check", "from-measured")
@@ -210,7 +210,7 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
             # came, at the one measured).
             drain(lcm)
             status = inbox.take() or status
-        sampler = Sampler(side, samples, max_gap_s=watchdog + status_period)
+        sampler = Sampler(side, samples)
         periods, latency, compute = (np.full(samples, np.nan) for _ in range(3))
         data, arrival, previous_arrival = inbox.data, inbox.arrived, None
         stop = Stop("duration", "", 0.0, False)
@@ -221,6 +221,10 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
                 begin = time.perf_counter()
                 if record is not None:  # its time stamp: when the status was taken up
                     record.Publish(status_channel, data)
+                # The robot's clock may run ahead of this side's by what this side fell
+                # behind (it takes the newest status), not by more than that and a second.
+                sampler.max_gap_s = MAX_GAP_S + (arrival - previous_arrival
+                                                 if previous_arrival is not None else 0.0)
                 try:
                     tau = sampler.torque(status)
                 except ClockWentBack as error:

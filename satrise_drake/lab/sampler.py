@@ -32,7 +32,8 @@ class ClockWentBack(ValueError):
     clock jumped ahead by more than a run can have waited for it."""
 
 # The longest jump of the robot's clock between two statuses a sampler follows [s] (drive
-# bounds it by its watchdog): the law samples once per control period of the jump.
+# adds the wall time between them): the law samples once per control period of the jump, so
+# a clock that jumps by days is a stop, not millions of samples.
 MAX_GAP_S = 1.0
 
 
