@@ -85,7 +85,10 @@ class Bus:
 
     def _spin(self):
         while not self._stop.is_set():
-            self._lcm.HandleSubscriptions(20)
+            # Every waiting datagram (one per call): a thread that took one per wait fell
+            # behind two streams at 1 kHz and lost datagrams when the socket's buffer filled.
+            while self._lcm.HandleSubscriptions(20) > 0 and not self._stop.is_set():
+                pass
 
     def wait_until(self, condition):
         deadline = time.monotonic() + TIMEOUT
@@ -271,10 +274,14 @@ def test_sigint_of_drive_sends_zero_torque_and_exits_130(tmp_path):
         driver.send_signal(signal.SIGINT)
         code = driver.wait(timeout=TIMEOUT)
         assert code == 130, driver.stderr.read()
-        count = len(bus.commands)
-        bus.wait_until(lambda: any(np.all(c[1] == 0.0) for c in bus.commands[count - 5:]))
-        last = [c for c in bus.commands if c[1].size == 2][-1]
-        assert np.all(last[1] == 0.0)
+        # What the robot applies from then on, as its statuses say (an observer of the
+        # commands themselves can miss datagrams; the robot keeps the last it got): zero.
+        # The observer may still be working off statuses from before the end: a second of
+        # the robot's statuses later, the last ones are after it.
+        seen = len(bus.statuses)
+        bus.wait_until(lambda: len(bus.statuses) >= seen + 1000)
+        assert all(np.all(np.array(s.joint_torque_commanded) == 0.0)
+                   for s in bus.statuses[-20:])
     finally:
         bus.close()
         stop(driver)

@@ -23,8 +23,11 @@ DEFAULT_LCM_URL = "udpm://239.241.129.92:20185?ttl=0"
 # hardware_sim and drake-iiwa-driver; PANDA_STATUS / PANDA_COMMAND in drake-franka-driver).
 MESSAGES = {"iiwa": ("IIWA_STATUS", "IIWA_COMMAND"), "panda": ("PANDA_STATUS", "PANDA_COMMAND")}
 CONTROL_MODES = ("torque_only",)
-# A stop's zero-torque command goes out this many times: a UDP datagram can be lost.
+# A stop's zero-torque command goes out this many times, this far apart [s]: a UDP datagram
+# can be lost, and on this machine's multicast a burst of datagrams sent back to back lost
+# all but a few (16 of 200 across processes, all but the first within one).
 STOP_REPEATS = 3
+STOP_SPACING_S = 0.002
 # How long the first status may take to come [s] (a robot starting up).
 STARTUP_TIMEOUT_S = 30.0
 # The longest status period a driver may have [s] (a driver reports many times a second).

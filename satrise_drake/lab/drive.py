@@ -42,6 +42,7 @@ from satrise_drake.assembly.driver import (
     START_TOLERANCE_DEG,
     STARTUP_TIMEOUT_S,
     STOP_REPEATS,
+    STOP_SPACING_S,
 )
 from satrise_drake.assembly.limits import LIMITS
 from satrise_drake.assembly.scenario import Scenario, validate_scenario
@@ -185,7 +186,9 @@ def drive(scenario: Scenario, controller: str, settings: DriveSettings | None = 
 
     def send(data: bytes, repeat: int = 1) -> None:
         watch.expect(data, repeat)
-        for _ in range(repeat):
+        for copy in range(repeat):
+            if copy:  # apart: datagrams sent back to back are lost together (measured)
+                time.sleep(STOP_SPACING_S)
             lcm.Publish(command_channel, data)
         if record is not None:
             record.Publish(command_channel, data)
