@@ -88,8 +88,8 @@ def test_replay_reports_any_difference_from_the_commands_sent(tmp_path):
 
 
 class OneAtATime:
-    """An LCM whose ``HandleSubscriptions`` handles one datagram per call, as Drake's UDP
-    one does (its memq one hands over the whole queue at once)."""
+    """An LCM whose ``HandleSubscriptions`` handles one datagram per call (as LCM's own
+    Python ``handle_timeout`` does; Drake's pumps until empty)."""
 
     def __init__(self, waiting):
         self.waiting, self.handlers = list(waiting), []

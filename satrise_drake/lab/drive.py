@@ -19,7 +19,8 @@ run's end, the watchdog, a torque that is not finite, never sent, the robot's cl
 back, a status refused by the gate, an interrupt, an unexpected error); a robot such as
 Drake's ``IiwaCommandReceiver`` keeps applying the last command it got, so the last one is
 zero (on top of the driver's gravity compensation). The zero-torque command goes out
-``STOP_REPEATS`` times (a datagram can be lost; the robot's hold-off is the last resort).
+``STOP_REPEATS`` times, ``STOP_SPACING_S`` apart (a datagram can be lost, and datagrams
+sent back to back were lost together; the robot's hold-off is the last resort).
 The result always holds what ran and why it stopped (``DriveResult.stop``).
 
 Timing, per sample: the period between statuses (as received), the time from a status's

@@ -311,9 +311,11 @@ class CheckedInbox:
 
 
 def drain(lcm, timeout_ms: int = 0) -> int:
-    """Handles every datagram waiting on ``lcm`` (Drake's ``HandleSubscriptions`` handles
-    one per call: a backlog would otherwise be worked off one per period, each late),
-    waiting up to ``timeout_ms`` for the first; returns how many."""
+    """Handles every datagram waiting on ``lcm``, waiting up to ``timeout_ms`` for the first;
+    returns how many. Drake's ``DrakeLcm.HandleSubscriptions`` pumps LCM until it is empty
+    (``drake_lcm.cc``); an LCM interface that handles one datagram per call (LCM's own
+    Python ``handle_timeout``, a test's stub) is pumped here the same way, so a backlog is
+    never worked off one datagram per period, each late."""
     handled = lcm.HandleSubscriptions(timeout_ms)
     total = handled
     while handled > 0:
